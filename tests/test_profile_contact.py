@@ -1,52 +1,106 @@
-"""Nonlinear S1002/60E1 wheelset law in the running model against its low-speed limit.
+"""Per-wheel S1002/60E1 profile contact (``trainmbs.wheel_contact``) in the running model.
 
-With the wheelset's inertia negligible (V = 2 m/s) the lateral and yaw creep balances of a free
-wheelset reduce to the first-order nonlinear system, in the distance x travelled,
-    y' = ψ + F_g(y) / (2 f22),        ψ' = −Δr(y) / (2 b r0),
-which the test integrates separately with scipy from the contact-geometry table. Δr sets the
-(amplitude-dependent) kinematic wavelength, F_g the decay of the oscillation (Wickens' gravitational
-stiffness damping), so dropping either fails the test. Tolerance 3 % of the initial amplitude over two
-wavelengths: the neglected inertia terms m·V²·(2π/L)² / (2 f22 ·2π/L) and the creep saturation
-(β ≈ 0.1 → 4 %) of the F_g/creep ratio (itself ≈ 5 % of ψ) are each below 1 % of y; measured 0.7 %
-over the 16 m (without F_g: 65 %)."""
+Low-speed limit: with the wheelset's inertia negligible (V = 1 m/s) the lateral and yaw creep balances
+of a free wheelset reduce to a first-order nonlinear system in the distance x travelled, which the test
+writes out and integrates separately with scipy on the single-wheel table (``wheel_table``), with its
+own quasi-static load split between the loaded contact points of each wheel (Hertz per branch) and
+Shen–Hedrick–Elkins saturation per contact point (the pure-Python reference functions): per contact
+point b of wheel i (σ = ±1, u = σ y, normal force N_b, f = k(u)·N_b^{2/3}, f23 = k23·N_b)
+    Σ [ε Fy_b cos δ_b − σ Q_b tan δ_b] = 0,   Fy_b = −f22_b (y' − ψ)/cos δ_b − f23_b φ_b,   φ_b = −σ sin δ_b / r0,
+    Σ σ b ε Fx_b = 0,   Fx_b = −f11_b (−σ b ψ' − (ρ_b − ρ̄)),   ρ̄ = Σ f11 ρ / Σ f11 (free rolling),
+solved for y', ψ' at every step. The rolling-radius changes ρ set the (amplitude-dependent)
+kinematic wavelength, the inclined normal forces Q tan δ the decay (Wickens' gravitational-stiffness
+damping; the reference without it does not decay). Tolerance 3 % of the initial amplitude over 16 m
+(1.4 wavelengths) for what the reference leaves out: the inertia forces, growing with V² (with a
+contact damping that stops the rig's bounce the error is 0.35 % at 0.5 m/s, 0.7 % at 1 m/s, 3.5 % at
+2 m/s), the wheel-load changes of the undamped rig's vertical and roll motion (±10 % of W as the
+contact passes the tread's two-point zone; +1.3 %) and the one-step lag of the yaw angle in the
+lateral creepage; measured 2.0 % at the test's 1 m/s, 2 ms steps."""
 import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
 from scipy.integrate import solve_ivp
+from scipy.optimize import brentq, fsolve
 from wheelset_rig import B, R0, W, rig_settings, wheelset_rig
 
 from trainmbs.consist import SpeedProfile
-from trainmbs.lateral import ProfileCreepElement, profile_parameters_from_table
+from trainmbs.creep import linear_creep_forces_scalar, shen_hedrick_elkins_scalar
 from trainmbs.vehicle_types import GRAVITY
+from trainmbs.wheel_rail.wheel_table import wheel_table
+
+
+def _wheel_state(tab, u):
+    """Quasi-static load split of one wheel over the table's contact branches at lateral position u:
+    the centre height that carries W (Hertz per branch, vertical force C cos^2.5 δ · δz^1.5), and per
+    branch the vertical force F_v, normal force N, slope h′, δ and ρ."""
+    col = {k: np.array([np.interp(u, tab.y, getattr(tab, k)[:, b]) for b in range(tab.n_branches)])
+           for k in ("height", "slope", "delta", "rho", "hertz_G", "k11", "k22", "k23")}
+    kv = col["hertz_G"] ** -1.5 * np.cos(col["delta"]) ** 2.5
+
+    def excess(dz):
+        return np.sum(kv * np.clip(col["height"] - dz, 0.0, None) ** 1.5) - W
+
+    top = col["height"].max()
+    dz = brentq(excess, top - 2e-3, top)
+    fv = kv * np.clip(col["height"] - dz, 0.0, None) ** 1.5
+    col["N"] = fv / np.cos(col["delta"])
+    col["fv"] = fv
+    return col
+
+
+def low_speed_limit(tab, x, amp, mu=0.3):
+    """The first-order reference of the module docstring, integrated over the distances x [m]: the
+    creep forces of every loaded contact point saturated by Shen–Hedrick–Elkins at μN (the
+    pure-Python ``shen_hedrick_elkins_scalar``), y′ and ψ′ solved from the two balances each step."""
+    def rhs(_x, state):
+        y, psi = state
+        wheels = [(sg, _wheel_state(tab, sg * y)) for sg in (1.0, -1.0)]
+        f11_all = [w["k11"] * w["N"] ** (2 / 3) for _, w in wheels]
+        rm = sum(f @ w["rho"] for f, (_, w) in zip(f11_all, wheels)) / sum(f.sum() for f in f11_all)
+
+        def balances(rates):
+            yp, pp = rates
+            lat = yaw = 0.0
+            for (sg, w), f11 in zip(wheels, f11_all):
+                n23 = w["N"] ** (2 / 3)
+                for b in range(tab.n_branches):
+                    if w["N"][b] <= 0:
+                        continue
+                    c, sn = np.cos(w["delta"][b]), np.sin(w["delta"][b])
+                    xi_x = -sg * B * pp - (w["rho"][b] - rm)
+                    xi_y = (yp - psi) / c
+                    fx, fy, _ = linear_creep_forces_scalar(xi_x, xi_y, -sg * sn / R0, f11[b], w["k22"][b] * n23[b],
+                                                           w["k23"][b] * w["N"][b], 0.0)
+                    fx, fy, _ = shen_hedrick_elkins_scalar(fx, fy, 0.0, w["N"][b], mu)
+                    lat += fy * c - sg * w["fv"][b] * w["slope"][b]
+                    yaw += -sg * B * fx
+            return lat / 1e4, yaw / 1e4
+
+        return fsolve(balances, (psi, 0.0), xtol=1e-12)
+
+    return solve_ivp(rhs, (0.0, x[-1]), (amp, 0.0), t_eval=x, rtol=1e-7, atol=1e-10, max_step=0.05).y[0]
 
 
 def test_s1002_free_wheelset_follows_the_nonlinear_low_speed_limit():
-    amp, v = 3e-3, 2.0
-    params = profile_parameters_from_table(W)
-    rig = wheelset_rig(v, amp, params.hertz_G)
+    amp, v = 3e-3, 1.0
+    tab = wheel_table()
+    rig = wheelset_rig(v, amp, 5e-8, wheel_table=tab)
     mbs, body = rig.mbs, rig.body
-    el = ProfileCreepElement(mbs, body["bodyNumber"], body["nodeNumber"], rig.ground, 0.0, R0, params, rig.profile, 1)
 
     def pre(mbs, t):
-        el.update(np.asarray(mbs.systemData.GetODE2Coordinates()))
+        rig.update()
         return True
 
     mbs.SetPreStepUserFunction(pre)
     sens = mbs.AddSensor(eii.SensorBody(bodyNumber=body["bodyNumber"], outputVariableType=exu.OutputVariableType.Position,
                                         storeInternal=True))
     mbs.Assemble()
-    el.update(np.asarray(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial)))
-    s = rig_settings(8.0, 8000)
-    exu.SolveDynamic(mbs, s)
+    rig.update()
+    exu.SolveDynamic(mbs, rig_settings(16.0, 8000))
     d = mbs.GetSensorStoredData(sens)
     x, y = d[:, 1], d[:, 2]
-    yy, dr, fg = (np.asarray(a) for a in (params.y, params.delta_r, params.lateral_force))
-
-    def rhs(_x, u):
-        return (u[1] + np.interp(u[0], yy, fg) / (2 * params.f22), -np.interp(u[0], yy, dr) / (2 * B * R0))
-
-    ref = solve_ivp(rhs, (0.0, x[-1]), (amp, 0.0), t_eval=x, rtol=1e-9, atol=1e-12, max_step=0.01).y[0]
-    assert ref[-1000:].max() < 0.85 * amp  # the reference does decay: F_g is exercised
+    ref = low_speed_limit(tab, x, amp)
+    assert ref[-1000:].max() < 0.85 * amp  # the reference does decay: the inclined normal forces act
     err = np.abs(ref - y).max() / amp
     assert err < 0.03, err
 

@@ -299,3 +299,34 @@ def test_profile_input_errors():
         ConicalWheelProfile(-0.1)
     with pytest.raises(DefinitionError, match="gauge"):
         TrackSpec(rail=rail_60e1(), gauge=3.0)
+
+
+def test_single_wheel_table_heights_and_branches():
+    """The per-wheel table of the running contact (``wheel_table``) against a brute-force minimum of
+    the vertical gap between the S1002 wheel (zero roll) and the 60E1 rail written here: the highest
+    branch is the one-point contact height (to 2 µm, the sampling of the brute force), its slope is the
+    heights' derivative, the flange flank is at the S1002 flange angle of 70°, and the tread's two-point
+    zone near the centre and the tread → flange jump are where the branch heights cross."""
+    from trainmbs.wheel_rail import s1002, standard_track, standard_wheelset
+    from trainmbs.wheel_rail.wheel_table import wheel_table
+
+    tab = wheel_table()
+    ws, track = standard_wheelset(), standard_track()
+    wheel = s1002()
+    S = np.linspace(wheel.y_min + 5e-4, wheel.y_max, 20001)
+    Yr, Zr, _ = track.rail_surface("left")
+
+    def height(y):             # lowest wheel centre [m] above the rail-top level, wheel over the left rail
+        Y = y + ws.tape_half_spacing + S
+        zr = np.interp(Y, Yr, Zr, left=np.nan, right=np.nan)
+        return np.nanmax(zr - (-(ws.radius + wheel.z(S))))
+
+    ys = np.array([-0.02, -0.005, 0.002, 0.004, 0.0062, 0.0075, 0.012, 0.03])
+    ref = np.array([height(y) for y in ys]) - height(0.0)
+    h, s = tab.height_at(ys)
+    assert np.max(np.abs(h - ref)) < 2e-6, (h, ref)
+    assert np.allclose(s, np.gradient(tab.height.max(axis=1), tab.y)[np.searchsorted(tab.y, ys - 1e-9)], atol=0.05)
+    flank = tab.delta[(tab.y > 0.0069) & (tab.y < 0.0079)].max(axis=1)
+    assert np.allclose(np.degrees(flank), 70.0, atol=0.3)
+    assert tab.n_branches == 4 and 0.0045 < tab.y_flange < 0.0060
+    assert 0.040 < tab.y_derail < 0.046     # the flange tip reaches the rail crown 28 mm up

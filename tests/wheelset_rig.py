@@ -30,17 +30,42 @@ class Rig:
     profile: SpeedProfile
     body_marker: int
     keep: list
+    wheels: list | None = None
+    yaw: object | None = None
+
+    def update(self) -> None:
+        """Per-step update of the per-wheel profile laws (yaw, table segments)."""
+        mbs = self.mbs
+        q = np.asarray(mbs.systemData.GetODE2Coordinates())
+        rolling = [law.place(*mbs.GetObjectOutput(rc.ground_connector, exu.OutputVariableType.Displacement)[1:])
+                   for law, rc in self.wheels]
+        self.yaw.update(q, np.asarray(mbs.systemData.GetODE2Coordinates_t()), rolling)
 
 
-def wheelset_rig(v: float, y0: float, hertz_G: float) -> Rig:
+def wheelset_rig(v: float, y0: float, hertz_G: float, wheel_table=None, friction: float = 0.3,
+                 yaw0: float = 0.0, load: float = 0.0, damping: float = 0.0) -> Rig:
     """The wheelset at speed v [m/s], lateral offset y0 [m], Hertz constant G [m/N^(2/3)] (settled
-    into the rails by its static compression); not yet assembled."""
+    into the rails by its static compression); not yet assembled. With ``wheel_table`` the wheels
+    run on the per-wheel profile contact (``trainmbs.wheel_contact``, friction μ) instead, starting
+    on the table's height at y0 and at yaw ``yaw0`` [rad], with
+    contact damping [N·s/m]; call ``Rig.update`` every step. ``load`` [N]: an extra vertical force
+    on the axle (shared by the wheels)."""
+    w = W + 0.5 * load
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
     ground = mbs.AddObject(eii.ObjectGround())
-    delta = hertz_G * W ** (2 / 3)
+    delta = hertz_G * w ** (2 / 3)
+    z0, roll = R0 - delta, 0.0
+    if wheel_table is not None:
+        # on both wheels' table heights: rolled by their difference, compressed by the weight share
+        hl, hr = wheel_table.height_at(np.array([y0, -y0]))[0]
+        g = wheel_table.contact_G(y0) + wheel_table.contact_G(-y0)
+        z0 = R0 + 0.5 * (hl + hr) - 0.5 * g * w ** (2 / 3)
+        roll = float(hl - hr) / (2 * B)
+    from exudyn.rigidBodyUtilities import RotationMatrixX, RotationMatrixZ
     body = mbs.CreateRigidBody(inertia=RigidBodyInertia(mass=M, inertiaTensor=np.diag([IZ, 120.0, IZ])),
-                               referencePosition=[0.0, y0, R0 - delta], initialVelocity=[v, 0.0, 0.0],
+                               referencePosition=[0.0, y0, z0], initialVelocity=[v, 0.0, 0.0],
+                               referenceRotationMatrix=RotationMatrixZ(yaw0) @ RotationMatrixX(roll),
                                gravity=[0.0, 0.0, -GRAVITY], returnDict=True)
     laws = CompiledLaws(mbs)
     laws.clock.SetValue(1.0)
@@ -48,17 +73,32 @@ def wheelset_rig(v: float, y0: float, hertz_G: float) -> Rig:
     guide = laws.guidance(profile, 1)
     law = ContactLaw("hertz", hertz_G ** -1.5, 0.0, R0, ky=0.0, cy=0.0)
     keep: list = [laws]
+    wheels, yaw = None, None
+    if wheel_table is not None:
+        from trainmbs.wheel_contact import ProfileWheelLaw, WheelContactSettings, WheelsetState
+        yaw, wheels = WheelsetState(mbs, body["nodeNumber"]), []
     for rail, y in ((0, B), (1, -B)):
         mw = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=body["bodyNumber"], localPosition=[0.0, y, 0.0]))
-        keep.append(RailContact(mbs, None, ground, TrackLine(f"r{rail}", y, 0.0), mw, law, laws, 0.0, guide, guide=False))
+        wl = (ProfileWheelLaw(mbs, wheel_table, rail, yaw, profile, 1, laws.clock,
+                              WheelContactSettings(friction, damping))
+              if wheel_table is not None else None)
+        rc = RailContact(mbs, None, ground, TrackLine(f"r{rail}", y, 0.0), mw, law, laws, 0.0, guide, guide=False,
+                         user_function=wl.user_function if wl is not None else None)
+        keep.append(rc)
+        if wl is not None:
+            wl.place(y0, 0.0)
+            wheels.append((wl, rc))
     # longitudinal guidance at the axle centre only: guiding each wheel would add a yaw stiffness 2 k_x b²
     mc = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=body["bodyNumber"], localPosition=[0.0, 0.0, 0.0]))
     mgc = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=ground, localPosition=[0.0, 0.0, R0]))
     add_guidance(mbs, mgc, mc, 0.0, 1e8, 4e5, guide)
     mg = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0]))
     mb = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=body["bodyNumber"], localPosition=[0.0, 0.0, 0.0]))
-    mbs.AddObject(eii.ObjectJointGeneric(markerNumbers=[mg, mb], constrainedAxes=[0, 0, 0, 0, 1, 0]))   # kinematic spin
-    return Rig(sc, mbs, ground, body, profile, mb, keep)
+    mbs.AddObject(eii.ObjectJointGeneric(markerNumbers=[mg, mb], constrainedAxes=[0, 0, 0, 0, 1, 0],
+                                         rotationMarker0=RotationMatrixZ(yaw0)))   # kinematic spin
+    if load:
+        mbs.AddLoad(eii.LoadForceVector(markerNumber=mc, loadVector=[0.0, 0.0, -load]))
+    return Rig(sc, mbs, ground, body, profile, mb, keep, wheels, yaw)
 
 
 def rig_settings(end: float, steps: int) -> exu.SimulationSettings:

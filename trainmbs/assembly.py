@@ -91,7 +91,7 @@ class Model:
     ground_motion: object | None = None
     keep: list = field(default_factory=list)
     creep_elements: list = field(default_factory=list)
-    profile_elements: list = field(default_factory=list)
+    wheelsets: list = field(default_factory=list)
     creep_params_flange: float | None = None
     _modal_index: int = 0
     _shape_y: np.ndarray | None = None
@@ -173,19 +173,14 @@ class Model:
                     c.ry_rate = cy[k]
                     c.apply(False, None, None, sl[k], rl[k], ryl[k])
                     c.set_convective(cy[k], cz[k])
-        if self.creep_elements and (self.irregularity is not None or self.profile_elements):
-            # creep modes: the wheelset's track line follows the mean lateral rail position and rate;
-            # profile mode also relinearises Δr(y), F_g(y) about the wheelset's position relative to it
-            q = np.asarray(self.mbs.systemData.GetODE2Coordinates()) if self.profile_elements else np.empty(0)
-            tables = self.profile_elements if q.size else [None] * len(self.creep_elements)
-            for (conn, left, right), table in zip(self.creep_elements, tables):
-                ry = 0.0
-                if self.irregularity is not None:
-                    cl, cr = self.contacts[left].contact, self.contacts[right].contact
-                    ry, rate = 0.5 * (cl.ry + cr.ry), 0.5 * (cl.ry_rate + cr.ry_rate)
-                    self.mbs.SetObjectParameter(conn, "offset", [0.0, float(ry), 0.0, float(rate), 0.0, 0.0])
-                if table is not None:
-                    table.update(q, float(ry))
+        if self.creep_elements and self.irregularity is not None:
+            # linear creep: the wheelset's track line follows the mean lateral rail position and rate
+            for conn, left, right in self.creep_elements:
+                cl, cr = self.contacts[left].contact, self.contacts[right].contact
+                ry, rate = 0.5 * (cl.ry + cr.ry), 0.5 * (cl.ry_rate + cr.ry_rate)
+                self.mbs.SetObjectParameter(conn, "offset", [0.0, float(ry), 0.0, float(rate), 0.0, 0.0])
+        if self.wheelsets and not self.static:     # the static solution stands centred (segments of y = 0)
+            self._place_wheels()
         for ld, s in zip(self.loads, s_l.tolist()):
             if ld.point is None:
                 continue
@@ -196,6 +191,31 @@ class Model:
             if on != ld.on:
                 self.mbs.SetLoadParameter(ld.load, "loadVector", [0.0, 0.0, -ld.force.load if on else 0.0])
                 ld.on = on
+
+
+    def _place_wheels(self) -> None:
+        """Profile contact: every wheel's table segment at its lateral position relative to its
+        rail (read from its active connector), the wheelsets' yaw, yaw rate and mean ρ."""
+        mbs, disp = self.mbs, exu.OutputVariableType.Displacement
+        q = np.asarray(mbs.systemData.GetODE2Coordinates())
+        qd = np.asarray(mbs.systemData.GetODE2Coordinates_t())
+        for state, wheels in self.wheelsets:
+            rolling = []
+            for law, i in wheels:
+                rc = self.contacts[i].contact
+                d = mbs.GetObjectOutput(rc.bridge_connector if rc.on_bridge else rc.ground_connector, disp)
+                rolling.append(law.place(d[1], d[2]))
+                law.y = d[1]
+            state.update(q, qd, rolling)
+
+    def wheel_lift(self, i: int, dy: np.ndarray, dz: np.ndarray) -> np.ndarray:
+        """Gap [m] of contact i between wheel and rail (positive = lifted) from its connector's
+        lateral and vertical displacement dy, dz [m]: dz itself, or with the profile contact
+        dz − h(u), the wheel centre's height above its rigid-contact position."""
+        law = self.contacts[i].contact.wheel_law
+        if law is None:
+            return dz
+        return dz - law.table.height_at(law.sigma * np.asarray(dy))[0]
 
 
 def RIGID_TRACK_LINES(track: int, gauge_half: float = 0.75, z: float = 0.0) -> tuple[TrackLine, TrackLine]:
@@ -271,14 +291,18 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
             cars.append(car)
             creep = lateral in ("creep", "profile") and car.vehicle.kind in ("car_2d", "car_3d")
             params = _creep_parameters(car, lateral) if creep else None
-            for cp in car.contacts:
+            wheel_laws = _wheel_laws(model, car, train) if lateral == "profile" and creep else None
+            for k, cp in enumerate(car.contacts):
                 s0 = float(xc + cp.offset)
                 line = lines[cp.rail]
                 # creep model: no lateral guidance, Hertz constant of the S1002/60E1 pair (local curvatures)
                 law = (dataclasses.replace(cp.law, ky=0.0, cy=0.0, stiffness=params.hertz_G ** -1.5)
                        if creep else cp.law)
+                wl = wheel_laws[k] if wheel_laws else None
                 rc = RailContact(mbs, bridge if isinstance(line, Line) else None, ground, line, cp.marker,
-                                 law, laws, s0, guidance, guide=not creep)
+                                 law, laws, s0, guidance, guide=not creep,
+                                 user_function=wl.user_function if wl is not None else None)
+                rc.wheel_law = wl
                 model.contacts.append(ContactInfo(rc, cp, ti, ci, s0, train.track))
             if creep:
                 _add_creep(model, car, train, guidance, y_track, z_rail, params)
@@ -320,33 +344,52 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
 
 
 def _creep_parameters(car: CarModel, lateral: str):
-    from .lateral import creep_parameters_from_profiles, profile_parameters_from_table
+    from .lateral import creep_parameters_from_profiles
     from .vehicle_types import GRAVITY
-    w = car.vehicle.total_mass * GRAVITY / 8
-    return profile_parameters_from_table(w) if lateral == "profile" else creep_parameters_from_profiles(w)
+    return creep_parameters_from_profiles(car.vehicle.total_mass * GRAVITY / 8)
+
+
+def _wheel_laws(model: Model, car: CarModel, train: Train) -> list:
+    """Per-wheel profile contact laws of a car (S1002 on 60E1 at 1:40), in the order of its
+    contacts (ws0 L, ws0 R, ws1 L, ...), and the wheelset states they share."""
+    from .wheel_contact import ProfileWheelLaw, WheelsetState
+    from .wheel_rail.wheel_table import wheel_table
+    table = wheel_table()
+    model.creep_params_flange = table.y_flange
+    first = len(model.contacts)
+    wheelsets = [b for b in car.bodies if "/ws" in b.name]
+    out = []
+    for k, b in enumerate(wheelsets):
+        state = WheelsetState(model.mbs, b.node)
+        pair = [ProfileWheelLaw(model.mbs, table, side, state, train.profile, train.direction, model.laws.clock)
+                for side in (0, 1)]
+        for law in pair:
+            law.place(0.0, 0.0)
+            law.y = 0.0
+        model.wheelsets.append((state, [(pair[0], first + 2 * k), (pair[1], first + 2 * k + 1)]))
+        out.extend(pair)
+    return out
 
 
 def _add_creep(model: Model, car: CarModel, train: Train, guidance, y_track: float, z_rail: float, params) -> None:
-    """Centre guidance and the lateral creep element of every wheelset of a car."""
+    """Centre guidance of every wheelset of a car and, for the linear creep model, its lateral creep
+    element (the profile contact is in the wheels' contact connectors)."""
     from .contact import add_guidance
-    from .lateral import ProfileCreepElement, ProfileCreepParameters, add_wheelset_creep
+    from .lateral import add_wheelset_creep
     mbs, v = model.mbs, car.vehicle
     r = v.wheel_radius
-    model.creep_params_flange = params.flange_clearance
+    if not model.wheelsets:
+        model.creep_params_flange = params.flange_clearance
     first = len(model.contacts) - len(car.contacts)        # the car's contacts: ws0 L, ws0 R, ws1 L, ...
     wheelsets = [b for b in car.bodies if "/ws" in b.name]
     for k, b in enumerate(wheelsets):
         mc = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=b.body, localPosition=[0.0, 0.0, 0.0]))
         mg = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=model.ground, localPosition=[0.0, y_track, z_rail + r]))
         add_guidance(mbs, mg, mc, b.position[0], 1e8, 4e5, guidance)
-        if isinstance(params, ProfileCreepParameters):
-            el = ProfileCreepElement(mbs, b.body, b.node, model.ground, y_track, z_rail + r, params, train.profile,
-                                     train.direction, model.laws.clock)
-            conn, fn = el.connector, el.fn
-            model.profile_elements.append(el)
-        else:
-            conn, fn = add_wheelset_creep(mbs, b.body, model.ground, y_track, z_rail + r, params, train.profile,
-                                          train.direction, model.laws.clock)
+        if model.wheelsets:
+            continue
+        conn, fn = add_wheelset_creep(mbs, b.body, model.ground, y_track, z_rail + r, params, train.profile,
+                                      train.direction, model.laws.clock)
         model.keep.append(fn)
         model.creep_elements.append((conn, first + 2 * k, first + 2 * k + 1))
 

@@ -16,18 +16,15 @@ small creepages stay linear and large ones saturate at μW per wheel). This line
 counterpart of the profile-based contact (``trainmbs.wheel_rail``) used for kinematic oscillation and
 hunting; it replaces the no-lateral-slip guidance of the vertical model when selected.
 
-The profile model (:class:`ProfileCreepElement`) is the same element with λy replaced by Δr(y)/2 and
-the last two terms of F_y by the lateral force of the inclined normal forces F_g(y) of the S1002/60E1
-contact table (gravitational stiffness and flange in one curve).
+The nonlinear profile contact (per wheel, in its own contact plane, with the deck's motion) is
+``trainmbs.wheel_contact``.
 """
 from __future__ import annotations
 
-from bisect import bisect_right
 from dataclasses import dataclass
 
 import exudyn as exu
 import exudyn.itemInterface as eii
-import numpy as np
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
 from .contact import symbolic_travel
@@ -137,87 +134,3 @@ def flange_start(table) -> float:
     """Lateral displacement [m] where two-point (flange) contact starts on the left wheel."""
     starts = [lo for lo, hi in table.two_point_ranges(0) if lo > 1e-3]
     return float(starts[0]) if starts else 0.008
-
-
-@dataclass(frozen=True)
-class ProfileCreepParameters:
-    """Nonlinear wheelset–track law from a contact-geometry table (``trainmbs.wheel_rail``): the
-    rolling-radius difference Δr(y) [m] and the lateral force of the inclined normal forces
-    F_g(y) = −W (tan δ_L − tan δ_R) [N] (gravitational stiffness and, at large y, the flange) on
-    the table's grid y [m]; Kalker f11, f22 [N], r0, b [m], W [N], μ [-], Hertz G and the flange
-    clearance [m] (reported with the results; the flange itself is in F_g) as in
-    :class:`CreepParameters`."""
-
-    y: tuple[float, ...]
-    delta_r: tuple[float, ...]
-    lateral_force: tuple[float, ...]
-    r0: float
-    b: float
-    wheel_load: float
-    f11: float
-    f22: float
-    friction: float = 0.3
-    hertz_G: float = 0.0
-    flange_clearance: float = 0.008
-
-
-def profile_parameters_from_table(wheel_load: float, shear_modulus: float = 8.0e10, poisson: float = 0.28,
-                                  friction: float = 0.3) -> ProfileCreepParameters:
-    """S1002 on 60E1 at 1:40 (Manchester configuration) as a nonlinear wheelset law."""
-    from .creep import creep_coefficients
-    from .wheel_rail import manchester_table
-
-    t = manchester_table()
-    fg = -wheel_load * (np.tan(t.delta[:, 0]) - np.tan(t.delta[:, 1]))
-    a, b = t.semi_axes(wheel_load)
-    i0 = int(abs(t.y).argmin())
-    f11, f22, _, _ = creep_coefficients(float(a[i0, 0]), float(b[i0, 0]), shear_modulus, poisson)
-    return ProfileCreepParameters(tuple(map(float, t.y)), tuple(map(float, t.delta_r)), tuple(map(float, fg)),
-                                  float(t.radius), 0.75, wheel_load, float(f11), float(f22), friction,
-                                  float(t.hertz_G[i0, 0]), flange_start(t))
-
-
-class ProfileCreepElement:
-    """The nonlinear law in the compiled element: Δr(y) and F_g(y) are linearised every step about
-    the wheelset's current lateral position (named symbolic variables set from Python), so the
-    Newton iterations see their exact local slopes."""
-
-    def __init__(self, mbs: exu.MainSystem, wheelset_body: int, wheelset_node: int, ground: int, y_track: float,
-                 z_axle: float, params: ProfileCreepParameters, profile, direction: int, clock=None) -> None:
-        n = id(self)
-        self.y0 = esym.Real(f"y0_{n}", 0.0)
-        self.dr0, self.dr1 = esym.Real(f"dr0_{n}", 0.0), esym.Real(f"dr1_{n}", 0.0)
-        self.fg0, self.fg1 = esym.Real(f"fg0_{n}", 0.0), esym.Real(f"fg1_{n}", 0.0)
-
-        def table_track(y):
-            return self.dr0 + self.dr1 * (y - self.y0), self.fg0 + self.fg1 * (y - self.y0)
-
-        self.connector, self.fn = _creep_connector(mbs, wheelset_body, ground, y_track, z_axle, params, profile,
-                                                   direction, clock, table_track)
-        self.params = params
-        self.y_track = y_track
-        self.mbs, self.node = mbs, wheelset_node
-        self._index = -1
-        self.ref_y = float(mbs.GetNode(wheelset_node)["referenceCoordinates"][1])
-
-    @property
-    def index(self) -> int:
-        """ODE2 index of the wheelset node (assigned by ``mbs.Assemble``, hence read late)."""
-        if self._index < 0:
-            self._index = int(self.mbs.GetNodeODE2Index(self.node))
-        return self._index
-
-    def update(self, q: np.ndarray, rail_y: float = 0.0) -> None:
-        """Linearise the tables about the wheelset's lateral position relative to the rail (scalar
-        interpolation on the table lists: this runs for every wheelset every step)."""
-        y = float(self.ref_y + q[self.index + 1] - self.y_track - rail_y)
-        yy, dr, fg = self.params.y, self.params.delta_r, self.params.lateral_force
-        yc = min(max(y, yy[0]), yy[-1])
-        k = min(max(bisect_right(yy, yc) - 1, 0), len(yy) - 2)
-        h = yy[k + 1] - yy[k]
-        s_dr, s_fg = (dr[k + 1] - dr[k]) / h, (fg[k + 1] - fg[k]) / h
-        self.y0.SetValue(y)
-        self.dr0.SetValue(dr[k] + s_dr * (yc - yy[k]))
-        self.dr1.SetValue(s_dr)
-        self.fg0.SetValue(fg[k] + s_fg * (yc - yy[k]))
-        self.fg1.SetValue(s_fg)

@@ -93,7 +93,7 @@ def _sensors(model: Model) -> dict:
     for c in model.contacts:
         # undamped Hertz contacts: the force follows from the gap (same law as the compiled one),
         # so only displacements are stored; damped or linear laws also store the forces
-        need_force = c.contact.law.kind != "hertz" or c.contact.law.cz > 0
+        need_force = c.contact.law.kind != "hertz" or c.contact.law.cz > 0 or c.contact.wheel_law is not None
         out["force"].append([mbs.AddSensor(eii.SensorObject(objectNumber=k, outputVariableType=exu.OutputVariableType.Force,
                                                             storeInternal=True)) for k in c.contact.connectors]
                             if need_force else None)
@@ -145,6 +145,7 @@ def _collect(model: Model, sensors: dict) -> RawHistories:
     gap = np.zeros((len(t), len(model.contacts)))
     Y = np.zeros((len(t), len(model.contacts)))
     s = np.stack(model.positions_array(t), axis=1) if model.contacts else np.zeros((len(t), 0))
+    lat_wheel: dict[int, np.ndarray] = {}
     for i, (fs, ds, c) in enumerate(zip(sensors["force"], sensors["disp"], model.contacts)):
         # which connector was active: the bridge one while the point is on the bridge
         line = c.contact.line
@@ -152,8 +153,11 @@ def _collect(model: Model, sensors: dict) -> RawHistories:
         disp = [rows(k) for k in ds]
         dz = np.stack([d[:, 2] for d in disp], axis=1)[np.arange(len(t)), active]
         dy = np.stack([d[:, 1] for d in disp], axis=1)[np.arange(len(t)), active]
-        gap[:, i] = dz
+        gap[:, i] = model.wheel_lift(i, dy, dz)
         Y[:, i] = -c.contact.law.ky * dy
+        if c.contact.wheel_law is not None:
+            Y[:, i] = -sum(rows(k)[:, 1] for k in fs)
+            lat_wheel[i] = dy
         if fs is None:
             delta = np.clip(-dz, 0.0, None)
             Q[:, i] = c.contact.law.stiffness * delta**1.5
@@ -165,6 +169,9 @@ def _collect(model: Model, sensors: dict) -> RawHistories:
         fy = -rows(k)[:, 1]
         Y[:, left] = Y[:, right] = 0.5 * fy
         lateral.append(rows(kd)[:, 1])
+    for _, wheels in model.wheelsets:
+        # profile contact: the wheels' lateral positions relative to their (irregular, moving) rails
+        lateral.append(0.5 * sum(lat_wheel[i] for _, i in wheels))
     car_acc = np.stack([rows(k) if k is not None else np.zeros((len(t), 3)) for k in sensors["car"]], axis=1) \
         if sensors["car"] else np.zeros((len(t), 0, 3))
     raw = RawHistories(t, q, qdd, Q, gap, s, car_acc, Y)
@@ -193,10 +200,17 @@ def simulate(model: Model, end_time: float, settings: SolverSettings,
         if on_frame is not None:
             on_frame(t)
         if steps[0] % 10 == 0 and model.contacts:
-            for c in model.contacts:
+            for i, c in enumerate(model.contacts):
                 rc = c.contact
                 conn = rc.bridge_connector if rc.on_bridge else rc.ground_connector
-                lift = mbs.GetObjectOutput(conn, exu.OutputVariableType.Displacement)[2]
+                d = mbs.GetObjectOutput(conn, exu.OutputVariableType.Displacement)
+                lift = d[2]
+                if rc.wheel_law is not None:
+                    lift = float(model.wheel_lift(i, d[1], d[2]))
+                    if rc.wheel_law.derailed(d[1]):
+                        derailed.update(time=float(t), contact=c.point.label, lift=lift, lateral=float(d[1]))
+                        raise Derailment(f"{c.point.label} climbed over the rail (flange tip past the rail crown, "
+                                         f"lateral {1e3 * d[1]:.1f} mm) at t = {t:.3f} s")
                 if lift > settings.derailment_lift:
                     derailed.update(time=float(t), contact=c.point.label, lift=float(lift))
                     raise Derailment(f"{c.point.label} lifted {1e3 * lift:.1f} mm at t = {t:.3f} s")

@@ -205,6 +205,15 @@ class _Side:
         self.rail = track.rail
         self.ds = ds
 
+    def part(self, lo: float, hi: float) -> "_Side":
+        """The same wheel restricted to the profile points lo ≤ S < hi [m] (one contact branch,
+        e.g. tread or flange, of a two-point contact)."""
+        import copy
+        out = copy.copy(self)
+        keep = (self.S >= lo) & (self.S < hi)
+        out.S, out.zw, out.zp, out.r, out.s = (a[keep] for a in (self.S, self.zw, self.zp, self.r, self.s))
+        return out
+
     def gaps(self, y: np.ndarray, phi: np.ndarray, zc: np.ndarray | float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """Vertical gaps (n_y, n_S) [m] and the wheel points' Y."""
         c, s = np.cos(phi)[:, None], np.sin(phi)[:, None]
