@@ -130,3 +130,80 @@ def test_3d_car_in_profile_mode_keeps_its_loads_and_recentres_after_a_kick():
     ws = [b for b in model.bodies if "/ws" in b.name]
     y_end = [abs(model.mbs.GetNodeOutput(b.node, exu.OutputVariableType.Position)[1]) for b in ws]
     assert max(y_end) < model.creep_params_flange
+
+
+def test_profile_contact_forces_reach_the_deck_where_the_wheels_are():
+    """An ICE3 trailer in ``lateral="profile"`` crosses a 25 m box girder (6 modes: vertical, lateral at
+    12.3 Hz, torsion at 25.4 Hz, ...) over a 3 mm/12 m lateral rail sinusoid. The deck's modal
+    coordinates from the coupled Exudyn run are compared with a modal superposition written here: the
+    recorded 3D force of every wheel's contact connector on its rail (normal, lateral creep and flange
+    forces, longitudinal creep), projected on the mode shapes at the contact point and integrated with
+    the basis' own modal damping (scipy, force linear between samples), the constant loads taken from
+    the static start. Tolerance 3 % of each mode's peak: the generalized-α integration (ρ∞ = 0.8,
+    1 ms; its period error at 25 Hz is (ωh)²/12 = 2 %) and 1 ms force sampling; measured 0.02–0.9 %
+    (torsion largest). Without the lateral components of the wheel forces the lateral mode's
+    superposition misses by more than 50 % (asserted), so the test sees whether the lateral
+    reactions reach the deck."""
+    from scipy.interpolate import interp1d
+
+    from bridges.beam_model import build_beam_basis
+    from trainmbs.assembly import build_model, static_equilibrium
+    from trainmbs.consist import Train
+    from trainmbs.simulation import SolverSettings, simulate
+    from trainmbs.vehicle_types import load_vehicle
+    from test_train_bridge import BRIDGE, SPAN
+
+    basis = build_beam_basis(BRIDGE)
+    amp, wave = 3e-3, 12.0
+
+    def alignment(track, rail, s):
+        s = np.asarray(s, float)
+        z = np.zeros_like(s)
+        return z, z, amp * np.sin(2 * np.pi * s / wave), amp * 2 * np.pi / wave * np.cos(2 * np.pi * s / wave)
+
+    v = 30.0
+    train = Train("t", (load_vehicle("ICE3-TRAILER"),), 0, 1, -1.0, SpeedProfile(speed=v))
+    model = build_model([train], basis, irregularity=alignment, lateral="profile")
+    static_equilibrium(model)
+    mbs = model.mbs
+    sensors = [[mbs.AddSensor(eii.SensorObject(objectNumber=k, outputVariableType=exu.OutputVariableType.Force,
+                                               storeInternal=True)) for k in c.contact.connectors]
+               for c in model.contacts]
+    t_end = (SPAN + 2.0 + train.length) / v
+    raw = simulate(model, t_end, SolverSettings())
+    assert raw.status == "completed"
+    t = raw.t
+    n = len(basis.frequencies)
+    modal_force = np.zeros((len(t), n))
+    lateral_force = np.zeros((len(t), n))
+    for i, c in enumerate(model.contacts):
+        line = c.contact.line
+        f = mbs.GetSensorStoredData(sensors[i][1])              # the bridge connector (force on the rail)
+        _, keep = np.unique(f[:, 0], return_index=True)
+        f = interp1d(f[keep, 0], f[keep, 1:], axis=0, bounds_error=False, fill_value=0.0)(t)
+        nodes, w, on = line.locate(raw.s[:, i])
+        for comp in range(3):
+            phi = np.einsum("mk,mkn->mn", w, basis.shapes[comp::3][nodes])
+            modal_force += (phi * on[:, None]) * f[:, comp:comp + 1]
+            if comp == 1:
+                lateral_force += (phi * on[:, None]) * f[:, comp:comp + 1]
+    K, D = np.diag(basis.omega ** 2), np.asarray(basis.damping_reduced)
+    q0 = raw.q[0, :n]
+    dyn = raw.q[:, :n] - q0
+
+    def superpose(modal_force):
+        constant = K @ q0 - modal_force[0]
+        force = interp1d(t, modal_force, axis=0)
+
+        def rhs(tt, x):
+            q, qd = x[:n], x[n:]
+            return np.concatenate([qd, constant + force(min(tt, t[-1])) - D @ qd - K @ q])
+
+        ref = solve_ivp(rhs, (t[0], t[-1]), np.concatenate([q0, np.zeros(n)]), t_eval=t, rtol=1e-8,
+                        atol=1e-12, max_step=2e-4).y[:n].T
+        return np.max(np.abs(ref - q0 - dyn), axis=0) / np.max(np.abs(dyn), axis=0)
+
+    err = superpose(modal_force)
+    assert np.all(err < 0.03), err
+    lateral = int(np.argmax(np.abs(basis.shapes[1::3]).max(axis=0)))
+    assert superpose(modal_force - lateral_force)[lateral] > 0.5

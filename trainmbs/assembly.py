@@ -179,7 +179,7 @@ class Model:
                 cl, cr = self.contacts[left].contact, self.contacts[right].contact
                 ry, rate = 0.5 * (cl.ry + cr.ry), 0.5 * (cl.ry_rate + cr.ry_rate)
                 self.mbs.SetObjectParameter(conn, "offset", [0.0, float(ry), 0.0, float(rate), 0.0, 0.0])
-        if self.wheelsets and not self.static:     # the static solution stands centred (segments of y = 0)
+        if self.wheelsets and self.mbs.systemIsConsistent:    # also at the static solution's load steps
             self._place_wheels()
         for ld, s in zip(self.loads, s_l.tolist()):
             if ld.point is None:
@@ -410,12 +410,23 @@ def static_equilibrium(model: Model, settings: exu.SimulationSettings | None = N
         model.ground_motion.enabled = False       # the static solution stands on ground at rest
     v0 = mbs.systemData.GetODE2Coordinates_t(configuration=exu.ConfigurationType.Initial)
     _prepenetrate(model)
-    try:
-        ok = exu.SolveStatic(mbs, ss, showHints=False, showCausingItems=False)
-    except Exception as exc:
-        raise SolverError(0.0, f"static equilibrium failed: {exc}") from exc
-    if not ok:
-        raise SolverError(0.0, "static equilibrium did not converge")
+    # the profile contact's table segments follow the wheels between static solutions (the static
+    # solver calls no PreStep): solve again from the last solution until no wheel changes segment
+    for _ in range(8):
+        segments = _static_segments(model)
+        try:
+            ok = exu.SolveStatic(mbs, ss, showHints=False, showCausingItems=False)
+        except Exception as exc:
+            raise SolverError(0.0, f"static equilibrium failed: {exc}") from exc
+        if not ok:
+            raise SolverError(0.0, "static equilibrium did not converge")
+        if not model.wheelsets:
+            break
+        q = np.array(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Current))
+        _store_initial(mbs, q, np.array(v0))
+        mbs.Assemble()
+        if _static_segments(model) == segments:
+            break
     q = np.array(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Current))
     for car in (c for cars in model.cars for c in cars):
         for j in car.spin_locks:
@@ -426,6 +437,13 @@ def static_equilibrium(model: Model, settings: exu.SimulationSettings | None = N
     if model.ground_motion is not None:
         model.ground_motion.enabled = True
     model.static = False
+
+
+def _static_segments(model: Model) -> list[int]:
+    """Place the profile contact's wheels at their current positions; their table segments."""
+    if model.wheelsets:
+        model._place_wheels()
+    return [law.segment for _, wheels in model.wheelsets for law, _ in wheels]
 
 
 def _store_initial(mbs: exu.MainSystem, q: np.ndarray, v: np.ndarray) -> None:
@@ -474,5 +492,9 @@ def _prepenetrate(model: Model) -> None:
                     dz += v.car_body.mass * GRAVITY / (2 if v.kind == "rigid_bar" else 1) / v.secondary.kz
                 i = mbs.GetNodeODE2Index(b.node)
                 q[i + 2] -= dz
+    for state, wheels in model.wheelsets:
+        # profile contact: each wheelset starts over its rails (mean lateral rail irregularity)
+        ry = 0.5 * sum(model.contacts[i].contact.ry for _, i in wheels)
+        q[mbs.GetNodeODE2Index(state.node) + 1] += ry
     _store_initial(mbs, q, qdot)
     mbs.Assemble()
