@@ -15,7 +15,7 @@ damping; the reference without it does not decay). Tolerance 3 % of the initial 
 contact damping that stops the rig's bounce the error is 0.35 % at 0.5 m/s, 0.7 % at 1 m/s, 3.5 % at
 2 m/s), the wheel-load changes of the undamped rig's vertical and roll motion (±10 % of W as the
 contact passes the tread's two-point zone; +1.3 %) and the one-step lag of the yaw angle in the
-lateral creepage; measured 2.0 % at the test's 1 m/s, 2 ms steps."""
+lateral creepage and of the creepage magnitude in the saturation; measured 2.1 % at the test's 1 m/s, 2 ms steps."""
 import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np

@@ -30,16 +30,11 @@ class Rig:
     profile: SpeedProfile
     body_marker: int
     keep: list
-    wheels: list | None = None
-    yaw: object | None = None
+    wheels: object | None = None      # trainmbs.wheel_contact.ProfileContacts
 
     def update(self) -> None:
-        """Per-step update of the per-wheel profile laws (yaw, table segments)."""
-        mbs = self.mbs
-        q = np.asarray(mbs.systemData.GetODE2Coordinates())
-        rolling = [law.place(*mbs.GetObjectOutput(rc.ground_connector, exu.OutputVariableType.Displacement)[1:])
-                   for law, rc in self.wheels]
-        self.yaw.update(q, np.asarray(mbs.systemData.GetODE2Coordinates_t()), rolling)
+        """Per-step update of the per-wheel profile contact (yaw, table segments, saturation)."""
+        self.wheels.update(self.mbs, self.mbs.systemData.GetTime())
 
 
 def wheelset_rig(v: float, y0: float, hertz_G: float, wheel_table=None, friction: float = 0.3,
@@ -73,21 +68,21 @@ def wheelset_rig(v: float, y0: float, hertz_G: float, wheel_table=None, friction
     guide = laws.guidance(profile, 1)
     law = ContactLaw("hertz", hertz_G ** -1.5, 0.0, R0, ky=0.0, cy=0.0)
     keep: list = [laws]
-    wheels, yaw = None, None
+    wheels = None
+    markers = [mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=body["bodyNumber"], localPosition=[0.0, y, 0.0]))
+               for y in (B, -B)]
+    wheel_laws = (None, None)
     if wheel_table is not None:
-        from trainmbs.wheel_contact import ProfileWheelLaw, WheelContactSettings, WheelsetState
-        yaw, wheels = WheelsetState(mbs, body["nodeNumber"]), []
+        from trainmbs.wheel_contact import ProfileContacts, WheelContactSettings
+        wheels = ProfileContacts(wheel_table, WheelContactSettings(friction, damping))
+        wheel_laws = wheels.add_wheelset(mbs, body["nodeNumber"], tuple(markers), profile, 1, laws.clock)
     for rail, y in ((0, B), (1, -B)):
-        mw = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=body["bodyNumber"], localPosition=[0.0, y, 0.0]))
-        wl = (ProfileWheelLaw(mbs, wheel_table, rail, yaw, profile, 1, laws.clock,
-                              WheelContactSettings(friction, damping))
-              if wheel_table is not None else None)
-        rc = RailContact(mbs, None, ground, TrackLine(f"r{rail}", y, 0.0), mw, law, laws, 0.0, guide, guide=False,
-                         user_function=wl.user_function if wl is not None else None)
+        wl = wheel_laws[rail]
+        rc = RailContact(mbs, None, ground, TrackLine(f"r{rail}", y, 0.0), markers[rail], law, laws, 0.0, guide,
+                         guide=False, user_function=wl.user_function if wl is not None else None)
         keep.append(rc)
         if wl is not None:
-            wl.place(y0, 0.0)
-            wheels.append((wl, rc))
+            wheels.attach(wl, rc)
     # longitudinal guidance at the axle centre only: guiding each wheel would add a yaw stiffness 2 k_x b²
     mc = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=body["bodyNumber"], localPosition=[0.0, 0.0, 0.0]))
     mgc = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=ground, localPosition=[0.0, 0.0, R0]))
@@ -98,7 +93,7 @@ def wheelset_rig(v: float, y0: float, hertz_G: float, wheel_table=None, friction
                                          rotationMarker0=RotationMatrixZ(yaw0)))   # kinematic spin
     if load:
         mbs.AddLoad(eii.LoadForceVector(markerNumber=mc, loadVector=[0.0, 0.0, -load]))
-    return Rig(sc, mbs, ground, body, profile, mb, keep, wheels, yaw)
+    return Rig(sc, mbs, ground, body, profile, mb, keep, wheels)
 
 
 def rig_settings(end: float, steps: int) -> exu.SimulationSettings:

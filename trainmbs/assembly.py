@@ -91,7 +91,8 @@ class Model:
     ground_motion: object | None = None
     keep: list = field(default_factory=list)
     creep_elements: list = field(default_factory=list)
-    wheelsets: list = field(default_factory=list)
+    profile: object | None = None                    # trainmbs.wheel_contact.ProfileContacts
+    wheel_pairs: list = field(default_factory=list)   # profile contact: (left, right) contact indices per wheelset
     creep_params_flange: float | None = None
     _modal_index: int = 0
     _shape_y: np.ndarray | None = None
@@ -179,8 +180,8 @@ class Model:
                 cl, cr = self.contacts[left].contact, self.contacts[right].contact
                 ry, rate = 0.5 * (cl.ry + cr.ry), 0.5 * (cl.ry_rate + cr.ry_rate)
                 self.mbs.SetObjectParameter(conn, "offset", [0.0, float(ry), 0.0, float(rate), 0.0, 0.0])
-        if self.wheelsets and self.mbs.systemIsConsistent:    # also at the static solution's load steps
-            self._place_wheels()
+        if self.profile is not None and self.mbs.systemIsConsistent:    # also between static solutions
+            self.profile.update(self.mbs, tt)
         for ld, s in zip(self.loads, s_l.tolist()):
             if ld.point is None:
                 continue
@@ -193,21 +194,6 @@ class Model:
                 ld.on = on
 
 
-    def _place_wheels(self) -> None:
-        """Profile contact: every wheel's table segment at its lateral position relative to its
-        rail (read from its active connector), the wheelsets' yaw, yaw rate and mean ρ."""
-        mbs, disp = self.mbs, exu.OutputVariableType.Displacement
-        q = np.asarray(mbs.systemData.GetODE2Coordinates())
-        qd = np.asarray(mbs.systemData.GetODE2Coordinates_t())
-        for state, wheels in self.wheelsets:
-            rolling = []
-            for law, i in wheels:
-                rc = self.contacts[i].contact
-                d = mbs.GetObjectOutput(rc.bridge_connector if rc.on_bridge else rc.ground_connector, disp)
-                rolling.append(law.place(d[1], d[2]))
-                law.y = d[1]
-            state.update(q, qd, rolling)
-
     def wheel_lift(self, i: int, dy: np.ndarray, dz: np.ndarray) -> np.ndarray:
         """Gap [m] of contact i between wheel and rail (positive = lifted) from its connector's
         lateral and vertical displacement dy, dz [m]: dz itself, or with the profile contact
@@ -216,6 +202,11 @@ class Model:
         if law is None:
             return dz
         return dz - law.table.height_at(law.sigma * np.asarray(dy))[0]
+
+    @property
+    def wheel_laws(self) -> list:
+        """Profile contact: the wheel laws in contact order (empty otherwise)."""
+        return [c.contact.wheel_law for c in self.contacts if c.contact.wheel_law is not None]
 
 
 def RIGID_TRACK_LINES(track: int, gauge_half: float = 0.75, z: float = 0.0) -> tuple[TrackLine, TrackLine]:
@@ -303,6 +294,8 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
                                  law, laws, s0, guidance, guide=not creep,
                                  user_function=wl.user_function if wl is not None else None)
                 rc.wheel_law = wl
+                if wl is not None:
+                    model.profile.attach(wl, rc)
                 model.contacts.append(ContactInfo(rc, cp, ti, ci, s0, train.track))
             if creep:
                 _add_creep(model, car, train, guidance, y_track, z_rail, params)
@@ -351,23 +344,20 @@ def _creep_parameters(car: CarModel, lateral: str):
 
 def _wheel_laws(model: Model, car: CarModel, train: Train) -> list:
     """Per-wheel profile contact laws of a car (S1002 on 60E1 at 1:40), in the order of its
-    contacts (ws0 L, ws0 R, ws1 L, ...), and the wheelset states they share."""
-    from .wheel_contact import ProfileWheelLaw, WheelsetState
+    contacts (ws0 L, ws0 R, ws1 L, ...)."""
+    from .wheel_contact import ProfileContacts
     from .wheel_rail.wheel_table import wheel_table
-    table = wheel_table()
-    model.creep_params_flange = table.y_flange
+    if model.profile is None:
+        model.profile = ProfileContacts(wheel_table())
+        model.creep_params_flange = model.profile.table.y_flange
     first = len(model.contacts)
     wheelsets = [b for b in car.bodies if "/ws" in b.name]
     out = []
     for k, b in enumerate(wheelsets):
-        state = WheelsetState(model.mbs, b.node)
-        pair = [ProfileWheelLaw(model.mbs, table, side, state, train.profile, train.direction, model.laws.clock)
-                for side in (0, 1)]
-        for law in pair:
-            law.place(0.0, 0.0)
-            law.y = 0.0
-        model.wheelsets.append((state, [(pair[0], first + 2 * k), (pair[1], first + 2 * k + 1)]))
-        out.extend(pair)
+        markers = (car.contacts[2 * k].marker, car.contacts[2 * k + 1].marker)
+        out.extend(model.profile.add_wheelset(model.mbs, b.node, markers, train.profile, train.direction,
+                                              model.laws.clock))
+        model.wheel_pairs.append((first + 2 * k, first + 2 * k + 1))
     return out
 
 
@@ -378,7 +368,7 @@ def _add_creep(model: Model, car: CarModel, train: Train, guidance, y_track: flo
     from .lateral import add_wheelset_creep
     mbs, v = model.mbs, car.vehicle
     r = v.wheel_radius
-    if not model.wheelsets:
+    if model.profile is None:
         model.creep_params_flange = params.flange_clearance
     first = len(model.contacts) - len(car.contacts)        # the car's contacts: ws0 L, ws0 R, ws1 L, ...
     wheelsets = [b for b in car.bodies if "/ws" in b.name]
@@ -386,7 +376,7 @@ def _add_creep(model: Model, car: CarModel, train: Train, guidance, y_track: flo
         mc = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=b.body, localPosition=[0.0, 0.0, 0.0]))
         mg = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=model.ground, localPosition=[0.0, y_track, z_rail + r]))
         add_guidance(mbs, mg, mc, b.position[0], 1e8, 4e5, guidance)
-        if model.wheelsets:
+        if model.profile is not None:
             continue
         conn, fn = add_wheelset_creep(mbs, b.body, model.ground, y_track, z_rail + r, params, train.profile,
                                       train.direction, model.laws.clock)
@@ -420,7 +410,7 @@ def static_equilibrium(model: Model, settings: exu.SimulationSettings | None = N
             raise SolverError(0.0, f"static equilibrium failed: {exc}") from exc
         if not ok:
             raise SolverError(0.0, "static equilibrium did not converge")
-        if not model.wheelsets:
+        if model.profile is None:
             break
         q = np.array(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Current))
         _store_initial(mbs, q, np.array(v0))
@@ -441,9 +431,10 @@ def static_equilibrium(model: Model, settings: exu.SimulationSettings | None = N
 
 def _static_segments(model: Model) -> list[int]:
     """Place the profile contact's wheels at their current positions; their table segments."""
-    if model.wheelsets:
-        model._place_wheels()
-    return [law.segment for _, wheels in model.wheelsets for law, _ in wheels]
+    if model.profile is None:
+        return []
+    model.profile.update(model.mbs, 0.0)
+    return [law.segment for law, _, _ in model.profile.wheels]
 
 
 def _store_initial(mbs: exu.MainSystem, q: np.ndarray, v: np.ndarray) -> None:
@@ -492,9 +483,9 @@ def _prepenetrate(model: Model) -> None:
                     dz += v.car_body.mass * GRAVITY / (2 if v.kind == "rigid_bar" else 1) / v.secondary.kz
                 i = mbs.GetNodeODE2Index(b.node)
                 q[i + 2] -= dz
-    for state, wheels in model.wheelsets:
+    for ws, (left, right) in zip(model.profile.wheelsets if model.profile else [], model.wheel_pairs):
         # profile contact: each wheelset starts over its rails (mean lateral rail irregularity)
-        ry = 0.5 * sum(model.contacts[i].contact.ry for _, i in wheels)
-        q[mbs.GetNodeODE2Index(state.node) + 1] += ry
+        ry = 0.5 * (model.contacts[left].contact.ry + model.contacts[right].contact.ry)
+        q[mbs.GetNodeODE2Index(ws["node"]) + 1] += ry
     _store_initial(mbs, q, qdot)
     mbs.Assemble()

@@ -169,9 +169,9 @@ def _collect(model: Model, sensors: dict) -> RawHistories:
         fy = -rows(k)[:, 1]
         Y[:, left] = Y[:, right] = 0.5 * fy
         lateral.append(rows(kd)[:, 1])
-    for _, wheels in model.wheelsets:
+    for left, right in model.wheel_pairs:
         # profile contact: the wheels' lateral positions relative to their (irregular, moving) rails
-        lateral.append(0.5 * sum(lat_wheel[i] for _, i in wheels))
+        lateral.append(0.5 * (lat_wheel[left] + lat_wheel[right]))
     car_acc = np.stack([rows(k) if k is not None else np.zeros((len(t), 3)) for k in sensors["car"]], axis=1) \
         if sensors["car"] else np.zeros((len(t), 0, 3))
     raw = RawHistories(t, q, qdd, Q, gap, s, car_acc, Y)
@@ -199,18 +199,26 @@ def simulate(model: Model, end_time: float, settings: SolverSettings,
             progress(t, end_time)
         if on_frame is not None:
             on_frame(t)
-        if steps[0] % 10 == 0 and model.contacts:
-            for i, c in enumerate(model.contacts):
+        if model.profile is not None:
+            # profile contact: every wheel's position relative to its rail from the last update
+            prof = model.profile
+            k = prof.derailed()
+            i = int(np.argmax(prof.gap)) if k is None else k
+            if k is not None or prof.gap[i] > settings.derailment_lift:
+                rc = prof.wheels[i][2]
+                label = next(c.point.label for c in model.contacts if c.contact is rc)
+            if k is not None:
+                derailed.update(time=float(t), contact=label, lift=float(prof.gap[i]), lateral=float(prof.y[i]))
+                raise Derailment(f"{label} climbed over the rail (flange tip past the rail crown, lateral "
+                                 f"{1e3 * prof.y[i]:.1f} mm) at t = {t:.3f} s")
+            if prof.gap[i] > settings.derailment_lift:
+                derailed.update(time=float(t), contact=label, lift=float(prof.gap[i]))
+                raise Derailment(f"{label} lifted {1e3 * prof.gap[i]:.1f} mm at t = {t:.3f} s")
+        elif steps[0] % 10 == 0 and model.contacts:
+            for c in model.contacts:
                 rc = c.contact
                 conn = rc.bridge_connector if rc.on_bridge else rc.ground_connector
-                d = mbs.GetObjectOutput(conn, exu.OutputVariableType.Displacement)
-                lift = d[2]
-                if rc.wheel_law is not None:
-                    lift = float(model.wheel_lift(i, d[1], d[2]))
-                    if rc.wheel_law.derailed(d[1]):
-                        derailed.update(time=float(t), contact=c.point.label, lift=lift, lateral=float(d[1]))
-                        raise Derailment(f"{c.point.label} climbed over the rail (flange tip past the rail crown, "
-                                         f"lateral {1e3 * d[1]:.1f} mm) at t = {t:.3f} s")
+                lift = mbs.GetObjectOutput(conn, exu.OutputVariableType.Displacement)[2]
                 if lift > settings.derailment_lift:
                     derailed.update(time=float(t), contact=c.point.label, lift=float(lift))
                     raise Derailment(f"{c.point.label} lifted {1e3 * lift:.1f} mm at t = {t:.3f} s")

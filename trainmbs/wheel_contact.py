@@ -18,14 +18,19 @@ rail, σ = +1 left, −1 right:
   ξx = (ẋ_rel − V(1 + ρ − ρ̄))/|V| (ẋ_rel: the wheel centre's longitudinal velocity relative to the
   rail's material point, so ψ̇·b and the deck's longitudinal motion are in it),
   ξy = (ẏ_rel − Vψ)/(|V| cos δ) in the contact plane, φ = ψ̇ cos δ/|V| − σ·sgn(V)·sin δ/r0;
-* creep forces Fx = −f11 ξx, Fy = −f22 ξy − f23 φ with f = k(u)·N^{2/3} (f23 = k23·N), saturated by
-  Shen–Hedrick–Elkins at μN (``trainmbs.creep``), Fy acting along the contact plane's lateral
-  tangent (0, cos δ, σ sin δ): its vertical part is what makes a flanging wheel with a positive
-  angle of attack climb at Nadal's Y/Q.
+* creep forces Fx = −f11 ξx, Fy = −f22 ξy − f23 φ with f = k(u)·N^{2/3} (f23 = k23·N), scaled by the
+  Shen–Hedrick–Elkins factor ε(β), β = |F|/(μN) (``trainmbs.creep``), Fy acting along the contact
+  plane's lateral tangent (0, cos δ, σ sin δ): its vertical part is what makes a flanging wheel with a
+  positive angle of attack climb at Nadal's Y/Q.
 
-The spin moment about the contact normal is not applied (a Cartesian connector carries forces only).
-The table's coefficients are exchanged (named symbolic variables) only when a wheel enters another grid
-segment; ψ and ψ̇ are set every step.
+Explicit from the step start (:class:`ProfileContacts`, vectorised over all wheels): ψ, ψ̇, ρ̄, the
+table segment, each contact point's creepage magnitude |f·ξ|/N^{2/3} of the saturation (evaluated with
+the same formulas) and the N^{1/3} of the spin coefficient f23 = k23·N; implicit in the step: the
+positions and velocities, hence the normal forces N, the creepages and the creep forces ε·f(N)·ξ with
+ε of the step's N (saturated: |F| = μN of the step, whatever N does within it). (A compiled expression is evaluated as a
+tree without shared subexpressions: these inside the step would cost several times the rest.) Contact points with no
+penetration are skipped (lazy IfThenElse). The spin moment about the contact normal is not applied
+(a Cartesian connector carries forces only).
 """
 from __future__ import annotations
 
@@ -50,89 +55,60 @@ class WheelContactSettings:
     damping: float = 0.0
 
 
-class WheelsetState:
-    """Yaw ψ [rad], yaw rate ψ̇ [rad/s] of one wheelset (Euler-parameter node) and its free-rolling
-    rolling-radius change ρ̄ = Σ f11 ρ / Σ f11 [-] over the loaded contact points of both wheels (from
-    the step start), as named symbolic variables shared by its two wheel laws. The spin is kinematic
-    at Ω = V(1 + ρ̄)/r0: the longitudinal creep forces of the wheelset sum to zero (a free, not
-    braked or driven, wheelset whatever its mean rolling radius)."""
-
-    def __init__(self, mbs: exu.MainSystem, node: int) -> None:
-        n = id(self)
-        self.psi, self.psid = esym.Real(f"psi_{n}", 0.0), esym.Real(f"psid_{n}", 0.0)
-        self.rho_mean = esym.Real(f"rhom_{n}", 0.0)
-        self.mbs, self.node = mbs, node
-        self.ref = np.asarray(mbs.GetNode(node)["referenceCoordinates"], float)[3:7]
-        self._index = -1
-
-    @property
-    def index(self) -> int:
-        if self._index < 0:
-            self._index = int(self.mbs.GetNodeODE2Index(self.node))
-        return self._index
-
-    def update(self, q: np.ndarray, qd: np.ndarray, rolling: list[tuple[float, float]]) -> tuple[float, float]:
-        """Set ψ, ψ̇ from the coordinates q and velocities qd of the system and ρ̄ = Σ f11 ρ / Σ f11
-        [-] from the wheels' (Σ f11 ρ, Σ f11) (:meth:`ProfileWheelLaw.place`)."""
-        num, den = sum(r[0] for r in rolling), sum(r[1] for r in rolling)
-        self.rho_mean.SetValue(num / den if den > 0 else 0.0)
-        i = self.index
-        e0, e1, e2, e3 = self.ref + q[i + 3:i + 7]
-        d0, d1, d2, d3 = qd[i + 3:i + 7]
-        psi = float(np.arctan2(2 * (e0 * e3 + e1 * e2), 1 - 2 * (e2 * e2 + e3 * e3)))
-        psid = float(2 * (-e3 * d0 - e2 * d1 + e1 * d2 + e0 * d3))
-        self.psi.SetValue(psi)
-        self.psid.SetValue(psid)
-        return psi, psid
-
-
 class ProfileWheelLaw:
-    """The compiled contact law of one wheel (side σ = +1 left, −1 right) on the table ``table``:
-    one contact point per branch of the table (tread, flange root, flank: multi-point contact), each
-    with its own normal and creep force; ``user_function`` is what
-    :class:`trainmbs.contact.RailContact` takes."""
+    """The compiled contact law of one wheel (side σ = +1 left, −1 right) of a wheelset on the table
+    ``table``: one contact point per branch of the table (tread, flange root, flank: multi-point
+    contact), each with its own normal and creep force; ``user_function`` is what
+    :class:`trainmbs.contact.RailContact` takes. ``shared`` holds the wheelset's named variables
+    ψ, ψ̇, ρ̄ (the two wheels of a wheelset share them)."""
 
-    def __init__(self, mbs: exu.MainSystem, table: WheelTable, side: int, yaw: WheelsetState, profile,
+    def __init__(self, mbs: exu.MainSystem, table: WheelTable, side: int, shared: dict, profile,
                  direction: int, clock, settings: WheelContactSettings = WheelContactSettings()) -> None:
         n = id(self)
-        self.table, self.sigma, self.yaw = table, 1.0 if side == 0 else -1.0, yaw
+        self.table, self.sigma, self.direction, self.profile = table, 1.0 if side == 0 else -1.0, direction, profile
         branches = range(table.n_branches)
         self.names = ["yk"] + [f"{k}_{b}" for b in branches for k in BRANCH_COEFFICIENTS]
         self.var = {k: esym.Real(f"{k}_{n}", 0.0) for k in self.names}
+        self.m0 = [esym.Real(f"m0{b}_{n}", 0.0) for b in branches]
+        self.creep = [esym.Real(f"creep{b}_{n}", 0.0) for b in branches]
         self.conv_y, self.conv_z = esym.Real(f"wcy_{n}", 0.0), esym.Real(f"wcz_{n}", 0.0)
         self.segment = -1
-        self.y = 0.0
         sg, r0, mu = self.sigma, table.radius, settings.friction
         conv_y, conv_z, cz = self.conv_y, self.conv_z, settings.damping
         one = clock if clock is not None else esym.Real(1.0)
-        var = self.var
+        var, psi, psid, rho_mean = self.var, shared["psi"], shared["psid"], shared["rho_mean"]
+        zero = esym.Real(0.0)
 
         def contact_point(b, tt, displacement, velocity, vabs, vs):
-            """Forces on the wheel (x, y, z) [N] of contact branch b."""
+            """Forces on the wheel (x, y, z) [N] of contact branch b, zero without penetration."""
             v = {k: var[f"{k}_{b}"] for k in BRANCH_COEFFICIENTS}
-            h = v["h0"] + tt * (v["h1"] + tt * (v["h2"] + tt * v["h3"]))
+            dz = v["h0"] + tt * (v["h1"] + tt * (v["h2"] + tt * v["h3"])) - displacement[2]
             hp = v["h1"] + tt * (2.0 * v["h2"] + 3.0 * tt * v["h3"])
-            dz = h - displacement[2]
             delta = v["d0"] + v["d1"] * tt
-            c, s = esym.cos(delta), esym.sin(delta)
-            kv = (v["C0"] + v["C1"] * tt) * c ** 2.5
-            pen = esym.max(dz, esym.Real(0.0))
+            c = esym.cos(delta)
             # damping of the penetration rate (along the contact normal: a flange contact is damped
             # laterally too), ramped in over the first 10 µm of penetration: no force jump when a
             # contact point touches (a jump stalls Newton at every two-point contact)
             rate = sg * hp * (velocity[1] - conv_y) - (velocity[2] - conv_z)
-            fv = esym.IfThenElse(dz > 0.0, kv * pen ** 1.5 + cz * esym.min(pen * 1e5, esym.Real(1.0)) * rate,
-                                 esym.Real(0.0))
-            normal = esym.max(fv, esym.Real(0.0)) / c
-            xi_x = (velocity[0] - vs * (1.0 + v["p0"] + v["p1"] * tt - yaw.rho_mean)) / vabs
-            xi_y = (velocity[1] - conv_y - vs * yaw.psi) / (vabs * c)
-            spin = yaw.psid * c / vabs - (sg * direction / r0) * s
-            n23 = normal ** (2.0 / 3.0)
-            fx = -v["k11"] * n23 * xi_x
-            fy = -v["k22"] * n23 * xi_y - direction * v["k23"] * normal * spin
-            beta = esym.sqrt(fx * fx + fy * fy + esym.Real(1e-12)) / (mu * normal + esym.Real(1e-9))
-            eps = esym.IfThenElse(beta <= 3.0, 1.0 - beta / 3.0 + beta * beta / 27.0, 1.0 / beta) * one
-            return eps * fx, -sg * fv * hp + eps * fy * c, fv + sg * eps * fy * s
+            fv = (v["C0"] + v["C1"] * tt) * c ** 2.5 * dz ** 1.5 + cz * esym.min(dz * 1e5, esym.Real(1.0)) * rate
+            normal = esym.max(fv, zero) / c
+            xi_x = (velocity[0] - vs * (1.0 + v["p0"] + v["p1"] * tt - rho_mean)) / vabs
+            xi_y = (velocity[1] - conv_y - vs * psi) / (vabs * c)
+            spin = psid * c / vabs - (sg * direction / r0) * esym.sin(delta)
+            # Kalker coefficients f = k·N^(2/3) of the step's normal force N (the spin term's N^(1/3)
+            # from the step start, self.m0[b]); Shen–Hedrick–Elkins with the creepages' magnitude from
+            # the step start, self.creep[b] = |f·ξ|/N^(2/3) [N^(1/3)]: β = creep/(μ N^(1/3)) and
+            # ε·N^(2/3) = min((1 − b/3 + b²/27)·N^(2/3) with b = min(β, 3), μN/creep) (= N^(2/3)/β)
+            m0, m = self.m0[b], normal ** (1.0 / 3.0)
+            low = esym.min(self.creep[b] / (mu * m + esym.Real(1e-9)), esym.Real(3.0))
+            scale = -one * esym.min((1.0 + low * (low / 27.0 - 1.0 / 3.0)) * m * m,
+                                    mu * normal / (self.creep[b] + esym.Real(1e-12)))
+            fx = scale * v["k11"] * xi_x
+            fy = scale * (v["k22"] * xi_y + direction * v["k23"] * m0 * spin)
+            gate = dz > 0.0
+            return (esym.IfThenElse(gate, fx, zero),
+                    esym.IfThenElse(gate, -sg * fv * hp + fy * c, zero),
+                    esym.IfThenElse(gate, fv + sg * fy * esym.sin(delta), zero))
 
         def uf(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
             tt = sg * displacement[1] - var["yk"]
@@ -141,31 +117,133 @@ class ProfileWheelLaw:
             vs = direction * vabs
             f = [contact_point(b, tt, displacement, velocity, vabs, vs) for b in branches]
             # spring convention: the connector applies −(returned vector) to the wheel
-            return [-sum(fb[k] for fb in f) for k in range(3)]
+            return [-sum((fb[k] for fb in f[1:]), f[0][k]) for k in range(3)]
 
         self.user_function = (CreateSymbolicUserFunction(mbs, uf, "springForceUserFunction",
                                                          itemTypeName="ObjectConnectorCartesianSpringDamper"),
                               self.conv_y, self.conv_z)
 
-    def place(self, y: float, dz: float) -> tuple[float, float]:
-        """Select the table segment of the wheel's lateral position y [m] relative to its rail; with
-        the vertical displacement dz [m] of its connector, returns Σ f11·ρ and Σ f11 [N] over the
-        contact branches (their loads from the same Hertz law), for the free-rolling ρ̄."""
-        u = self.sigma * y
-        k = int(self.table.segments(np.array([u]))[0])
-        c = self.table.coefficients[k]
-        if k != self.segment:
-            for name, val in zip(self.names, c):
-                self.var[name].SetValue(float(val))
-            self.segment = k
-        t = u - c[0]
-        b = c[1:].reshape(-1, len(BRANCH_COEFFICIENTS))
-        pen = np.maximum(b[:, 0] + t * (b[:, 1] + t * (b[:, 2] + t * b[:, 3])) - dz, 0.0)
-        cos = np.cos(b[:, 4] + b[:, 5] * t)
-        normal = (b[:, 6] + b[:, 7] * t) * cos ** 1.5 * pen ** 1.5
-        f11 = b[:, 10] * normal ** (2.0 / 3.0)
-        return float(f11 @ (b[:, 8] + b[:, 9] * t)), float(f11.sum())
+    def set_segment(self, k: int) -> None:
+        """Load the table coefficients of grid segment k."""
+        for name, val in zip(self.names, self.table.coefficients[k]):
+            self.var[name].SetValue(float(val))
+        self.segment = k
 
-    def derailed(self, y: float) -> bool:
-        """The flange tip has passed the rail crown."""
-        return self.sigma * y > self.table.y_derail
+
+class ProfileContacts:
+    """All profile-contact wheels of a model (or a rig) and their per-step explicit state.
+
+    ``add_wheelset`` creates the two wheel laws of a wheelset (Euler-parameter node ``node``) for
+    the wheel markers ``markers`` (left, right); after the :class:`trainmbs.contact.RailContact` of
+    each wheel exists, ``attach`` binds it. ``update(mbs, t)`` reads every wheel's and rail point's
+    position and velocity (marker outputs), and sets ψ, ψ̇, ρ̄, the table segments and the
+    saturation factors; ``y`` and ``gap`` hold each wheel's lateral position relative to its rail [m]
+    and its gap above the rail (negative = compression) [m] at the last update."""
+
+    def __init__(self, table: WheelTable, settings: WheelContactSettings = WheelContactSettings()) -> None:
+        self.table, self.settings = table, settings
+        self.wheelsets: list[dict] = []
+        self.wheels: list[tuple[ProfileWheelLaw, int, object]] = []   # law, wheel marker, RailContact
+        self.y = np.zeros(0)
+        self.gap = np.zeros(0)
+        self._explicit = np.zeros((0, table.n_branches, 2))      # per wheel and branch: N0^(1/3), |f·ξ|/N0^(2/3)
+
+    def add_wheelset(self, mbs: exu.MainSystem, node: int, markers: tuple[int, int], profile, direction: int,
+                     clock) -> tuple[ProfileWheelLaw, ProfileWheelLaw]:
+        n = len(self.wheelsets)
+        shared = {k: esym.Real(f"{k}_{id(self)}_{n}", 0.0) for k in ("psi", "psid", "rho_mean")}
+        ref = np.asarray(mbs.GetNode(node)["referenceCoordinates"], float)[3:7]
+        self.wheelsets.append(dict(node=node, ref=ref, shared=shared, index=-1, profile=profile))
+        laws = tuple(ProfileWheelLaw(mbs, self.table, side, shared, profile, direction, clock, self.settings)
+                     for side in (0, 1))
+        for law, marker in zip(laws, markers):
+            law.set_segment(int(self.table.segments(np.array([0.0]))[0]))
+            self.wheels.append((law, marker, None))
+        self.y, self.gap = np.zeros(len(self.wheels)), np.zeros(len(self.wheels))
+        self._explicit = np.zeros((len(self.wheels), self.table.n_branches, 2))
+        return laws
+
+    def attach(self, law: ProfileWheelLaw, rail_contact) -> None:
+        """Bind the rail contact that carries ``law``."""
+        for i, (w, m, _) in enumerate(self.wheels):
+            if w is law:
+                self.wheels[i] = (w, m, rail_contact)
+
+    def law_of(self, rail_contact) -> ProfileWheelLaw | None:
+        return next((w for w, _, rc in self.wheels if rc is rail_contact), None)
+
+    def index_of(self, law: ProfileWheelLaw) -> int:
+        return next(i for i, (w, _, _) in enumerate(self.wheels) if w is law)
+
+    def update(self, mbs: exu.MainSystem, t: float) -> None:
+        pos_t, vel_t = exu.OutputVariableType.Position, exu.OutputVariableType.Velocity
+        nw = len(self.wheels)
+        rel = np.empty((nw, 3))
+        vrel = np.empty((nw, 3))
+        for i, (law, marker, rc) in enumerate(self.wheels):
+            rm = rc.point.bridge_marker if rc.on_bridge else rc.ground_marker
+            rel[i] = np.asarray(mbs.GetMarkerOutput(marker, pos_t)) - mbs.GetMarkerOutput(rm, pos_t)
+            vrel[i] = np.asarray(mbs.GetMarkerOutput(marker, vel_t)) - mbs.GetMarkerOutput(rm, vel_t)
+            rel[i, 1] -= rc.ry
+            rel[i, 2] -= rc.offset_z + rc.r
+            vrel[i, 1] -= rc._conv[0]
+            vrel[i, 2] -= rc._conv[1]
+        q = np.asarray(mbs.systemData.GetODE2Coordinates())
+        qd = np.asarray(mbs.systemData.GetODE2Coordinates_t())
+        tab, mu, nb = self.table, self.settings.friction, self.table.n_branches
+        sigma = np.array([w.sigma for w, _, _ in self.wheels])
+        u = sigma * rel[:, 1]
+        seg = tab.segments(u)
+        for i in np.nonzero(seg != np.array([w.segment for w, _, _ in self.wheels]))[0]:
+            self.wheels[i][0].set_segment(int(seg[i]))
+        coef = tab.coefficients[seg]
+        tt = (u - coef[:, 0])[:, None]
+        b = coef[:, 1:].reshape(nw, nb, -1)                       # (wheel, branch, coefficient)
+        height = b[..., 0] + tt * (b[..., 1] + tt * (b[..., 2] + tt * b[..., 3]))
+        pen = np.maximum(height - rel[:, 2:3], 0.0)
+        delta = b[..., 4] + b[..., 5] * tt
+        cos, sin = np.cos(delta), np.sin(delta)
+        normal = (b[..., 6] + b[..., 7] * tt) * cos ** 1.5 * pen ** 1.5
+        rho = b[..., 8] + b[..., 9] * tt
+        n23 = normal ** (2.0 / 3.0)
+        f11 = b[..., 10] * n23
+        self.y, self.gap = rel[:, 1], rel[:, 2] - height.max(axis=1)
+        for k, ws in enumerate(self.wheelsets):
+            i = ws["index"]
+            if i < 0:
+                i = ws["index"] = int(mbs.GetNodeODE2Index(ws["node"]))
+            e0, e1, e2, e3 = ws["ref"] + q[i + 3:i + 7]
+            d0, d1, d2, d3 = qd[i + 3:i + 7]
+            w = slice(2 * k, 2 * k + 2)
+            den = f11[w].sum()
+            ws["psi_v"] = float(np.arctan2(2 * (e0 * e3 + e1 * e2), 1 - 2 * (e2 * e2 + e3 * e3)))
+            ws["psid_v"] = float(2 * (-e3 * d0 - e2 * d1 + e1 * d2 + e0 * d3))
+            ws["rho_v"] = float((f11[w] * rho[w]).sum() / den) if den > 0 else 0.0
+            ws["speed"] = float(ws["profile"].velocity(t))
+            sh = ws["shared"]
+            sh["psi"].SetValue(ws["psi_v"])
+            sh["psid"].SetValue(ws["psid_v"])
+            sh["rho_mean"].SetValue(ws["rho_v"])
+        per = np.repeat(np.arange(len(self.wheelsets)), 2)
+        vabs = np.maximum(np.abs([self.wheelsets[k]["speed"] for k in per]), 0.1)[:, None]
+        direction = np.array([w.direction for w, _, _ in self.wheels], float)[:, None]
+        vs = direction * vabs
+        psi = np.array([self.wheelsets[k]["psi_v"] for k in per])[:, None]
+        psid = np.array([self.wheelsets[k]["psid_v"] for k in per])[:, None]
+        rho_mean = np.array([self.wheelsets[k]["rho_v"] for k in per])[:, None]
+        xi_x = (vrel[:, 0:1] - vs * (1.0 + rho - rho_mean)) / vabs
+        xi_y = (vrel[:, 1:2] - vs * psi) / (vabs * cos)
+        spin = psid * cos / vabs - (sigma[:, None] * direction / tab.radius) * sin
+        m0 = normal ** (1.0 / 3.0)
+        creep = np.hypot(b[..., 10] * xi_x, b[..., 11] * xi_y + direction * b[..., 12] * m0 * spin)
+        new = np.stack([m0, creep], axis=-1)
+        changed = np.abs(new - self._explicit) > 1e-5 * (np.abs(new) + 1e-3)
+        for i, k, j in zip(*np.nonzero(changed)):
+            law = self.wheels[i][0]
+            (law.m0 if j == 0 else law.creep)[k].SetValue(float(new[i, k, j]))
+        self._explicit = np.where(changed, new, self._explicit)
+
+    def derailed(self) -> int | None:
+        """Index of a wheel whose flange tip has passed the rail crown, if any."""
+        over = np.nonzero(np.array([w.sigma for w, _, _ in self.wheels]) * self.y > self.table.y_derail)[0]
+        return int(over[0]) if over.size else None
