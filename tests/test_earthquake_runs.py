@@ -161,3 +161,50 @@ def test_own_record_per_support(tmp_path):
     with pytest.raises(DefinitionError) as exc:
         run_trains(scenario_from_mapping(d), tmp_path / "o2")
     assert exc.value.field == "earthquake.support_files" and "one per bearing line: 2" in str(exc.value)
+
+
+def _lateral_quake(tmp_path, amplitude: float, frequency: float = 1.5) -> dict:
+    """The 36 km/h ICE3 trailer on the 25 m span, full per-wheel wheel–rail contact
+    (``lateral = "profile"``), under a lateral ground sine of ``amplitude`` [m/s²] ramped in over 0.5 s."""
+    from trainmbs.runner import run_trains
+    t = np.arange(3001) * 1e-3
+    ay = amplitude * np.minimum(t / 0.5, 1.0) * np.sin(2 * math.pi * frequency * t)
+    p = tmp_path / f"gm{amplitude:g}.csv"
+    np.savetxt(p, np.column_stack([t, 0 * t, ay, 0 * t]), delimiter=",", header="t,ax,ay,az", comments="")
+    d = json.loads(json.dumps(BASE))
+    d["earthquake"] = {"kind": "csv", "file": str(p)}
+    d["run"]["lateral"] = "profile"
+    return run_trains(scenario_from_mapping(d), tmp_path / f"o{amplitude:g}")
+
+
+def _finite_safety(s: dict) -> None:
+    rs = s["running_safety"]
+    assert all(np.isfinite(a["H_max"]) and a["H_max"] < 1e6 for a in rs["axles"])     # N: no blown-up state
+    assert np.isfinite(rs["derailment_quotient_2m"]["value"])
+
+
+def test_lateral_quake_safety_comes_from_the_wheels_own_contact_forces(tmp_path):
+    """0.3 g lateral at 1.5 Hz: the car rides it; the safety quantities are those of the full
+    contact — the wheels move relative to the rails into flange contact (the guidance model would
+    keep them at zero), Y and Q per wheel give a Y/Q and an axle force H well above the ride on
+    smooth track, all finite."""
+    s = _lateral_quake(tmp_path, 3.0)
+    assert s["status"] == "completed"
+    lat = s["wheel_rail_lateral_displacement"]
+    assert lat["max_m"] > lat["flange_clearance_m"] and lat["flange_contact"]
+    _finite_safety(s)
+    rs = s["running_safety"]
+    assert rs["derailment_quotient_2m"]["value"] > 0.1
+    assert max(a["H_max"] for a in rs["axles"]) > 10e3
+
+
+def test_strong_lateral_quake_derails_the_car_with_a_clean_verdict(tmp_path):
+    """0.6 g lateral at 1.5 Hz throws the car off the rails: the run ends with the verdict
+    "derailed", the wheel and the time; the safety results up to then are finite and fail (flange
+    climb or wheel lift), the files are written."""
+    s = _lateral_quake(tmp_path, 6.0)
+    assert s["status"] == "derailed" and 0.5 < s["derailment"]["time"] < 2.0
+    _finite_safety(s)
+    rs = s["running_safety"]
+    assert not rs["passed"] and (rs["flange_climb"]["events"] + rs["wheel_lift"]["events"]) > 0
+    assert (tmp_path / "o6" / "timeseries.nc").exists()

@@ -258,7 +258,10 @@ def simulate(model: Model, end_time: float, settings: SolverSettings,
         raw.cause = raw.cause or "non-finite state (NaN)"
         raw = _truncate(raw, k)
     if status == "derailed":
-        raw = _truncate(raw, int(np.searchsorted(raw.t, stop, side="right")))
+        # the histories end before the state in which the wheel was found off the rail: a wheel
+        # thrown off within one step leaves forces there that belong to no physical state
+        # (the step hook sees at time t the state reached at t − h)
+        raw = _truncate(raw, int(np.searchsorted(raw.t, stop - settings.step * (1 + 1e-6), side="left")))
     raw.status, raw.stop_time, raw.wall_seconds = status, stop, wall
     raw.steps = steps[0]
     return raw
@@ -279,5 +282,7 @@ def _likely_cause(raw: RawHistories, message: str) -> str:
 
 def _truncate(raw: RawHistories, n: int) -> RawHistories:
     cut = lambda a: None if a is None else a[:n]  # noqa: E731
+    extra = {k: v[:n] if isinstance(v, np.ndarray) and v.ndim and len(v) == len(raw.t) else v
+             for k, v in raw.extra.items()}
     return RawHistories(raw.t[:n], cut(raw.q), cut(raw.qdd), raw.Q[:n], raw.gap[:n], raw.s[:n], raw.car_acc[:n],
-                        cut(raw.Y), raw.status, raw.cause, raw.stop_time, raw.wall_seconds, raw.steps, raw.extra)
+                        cut(raw.Y), raw.status, raw.cause, raw.stop_time, raw.wall_seconds, raw.steps, extra)

@@ -103,8 +103,11 @@ class ProfileWheelLaw:
             low = esym.min(self.creep[b] / (mu * m + esym.Real(1e-9)), esym.Real(3.0))
             scale = -one * esym.min((1.0 + low * (low / 27.0 - 1.0 / 3.0)) * m * m,
                                     mu * normal / (self.creep[b] + esym.Real(1e-12)))
-            fx = scale * v["k11"] * xi_x
-            fy = scale * (v["k22"] * xi_y + direction * v["k23"] * m0 * spin)
+            # with the creepage magnitude from the step start, a creepage that jumps within the step
+            # would get the unsaturated force: each component is also bounded by μN of the step
+            bound = mu * normal
+            fx = esym.max(esym.min(scale * v["k11"] * xi_x, bound), -bound)
+            fy = esym.max(esym.min(scale * (v["k22"] * xi_y + direction * v["k23"] * m0 * spin), bound), -bound)
             gate = dz > 0.0
             return (esym.IfThenElse(gate, fx, zero),
                     esym.IfThenElse(gate, -sg * fv * hp + fy * c, zero),

@@ -122,6 +122,11 @@ def _coefficients(tab: WheelTable) -> np.ndarray:
 def _branch(side: _Side, y: np.ndarray, ds: float) -> dict[str, np.ndarray]:
     """Single-point contact of ``side`` (zero roll) at each y: height, contact point S and the
     analytic contact quantities; chunked over y to bound memory."""
+    with np.errstate(invalid="ignore"):       # rows where the branch is off the rail head: inf gaps
+        return _branch_rows(side, y, ds)
+
+
+def _branch_rows(side: _Side, y: np.ndarray, ds: float) -> dict[str, np.ndarray]:
     heights, points, rows = [], [], []
     for chunk in np.array_split(np.arange(len(y)), max(1, len(y) // 200)):
         yc = y[chunk]
