@@ -199,12 +199,14 @@ def test_lateral_quake_safety_comes_from_the_wheels_own_contact_forces(tmp_path)
 
 
 def test_strong_lateral_quake_derails_the_car_with_a_clean_verdict(tmp_path):
-    """0.6 g lateral at 1.5 Hz throws the car off the rails: the run ends with the verdict
-    "derailed", the wheel and the time; the safety results up to then are finite and fail (flange
-    climb or wheel lift), the files are written."""
-    s = _lateral_quake(tmp_path, 6.0)
+    """1 g lateral at 1.5 Hz throws the car off the rails: a flange climbs over the rail crown and the
+    run ends with the verdict "derailed", the wheel and the time; the safety results up to then are
+    finite and fail (flange climb or wheel lift), the files are written. (0.6 g gives flange climbs
+    and wheel lifts that the car survives.)"""
+    s = _lateral_quake(tmp_path, 10.0)
     assert s["status"] == "derailed" and 0.5 < s["derailment"]["time"] < 2.0
+    assert abs(s["derailment"]["lateral"]) > 0.04          # the flange tip past the rail crown
     _finite_safety(s)
     rs = s["running_safety"]
     assert not rs["passed"] and (rs["flange_climb"]["events"] + rs["wheel_lift"]["events"]) > 0
-    assert (tmp_path / "o6" / "timeseries.nc").exists()
+    assert (tmp_path / "o10" / "timeseries.nc").exists()

@@ -49,7 +49,10 @@ class SolverSettings:
         s.timeIntegration.newton.relativeTolerance = self.relative_tolerance
         s.timeIntegration.newton.absoluteTolerance = 1e-2
         s.timeIntegration.verboseMode = 0
-        s.timeIntegration.adaptiveStep = False
+        # a step whose Newton iterations fail is retried with smaller steps (violent contact events,
+        # e.g. wheels thrown about by an earthquake); the output stays on the fixed grid
+        s.timeIntegration.adaptiveStep = True
+        s.timeIntegration.minimumStepSize = self.step / 64
         s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
         s.solution.file.write = False
         s.solution.sensors.writePeriod = max(self.step, 1.0 / self.output_rate)

@@ -24,7 +24,8 @@ rail, σ = +1 left, −1 right:
   positive angle of attack climb at Nadal's Y/Q.
 
 Explicit from the step start (:class:`ProfileContacts`, vectorised over all wheels): ψ, ψ̇, ρ̄, the
-table segment, each contact point's creepage magnitude |f·ξ|/N^{2/3} of the saturation (evaluated with
+table segment, each contact point's angle δ and Hertz stiffness C cos^2.5 δ (slowly varying along a
+branch; the slope h′ of the lateral force and the penetration are the step's), each contact point's creepage magnitude |f·ξ|/N^{2/3} of the saturation (evaluated with
 the same formulas) and the N^{1/3} of the spin coefficient f23 = k23·N; implicit in the step: the
 positions and velocities, hence the normal forces N, the creepages and the creep forces ε·f(N)·ξ with
 ε of the step's N (saturated: |F| = μN of the step, whatever N does within it). (A compiled expression is evaluated as a
@@ -70,10 +71,14 @@ class ProfileWheelLaw:
         self.names = ["yk"] + [f"{k}_{b}" for b in branches for k in BRANCH_COEFFICIENTS]
         self.var = {k: esym.Real(f"{k}_{n}", 0.0) for k in self.names}
         self.m0 = [esym.Real(f"m0{b}_{n}", 0.0) for b in branches]
+        self.cos = [esym.Real(f"cos{b}_{n}", 1.0) for b in branches]
+        self.sin = [esym.Real(f"sin{b}_{n}", 0.0) for b in branches]
+        self.kv = [esym.Real(f"kv{b}_{n}", 0.0) for b in branches]
         self.creep = [esym.Real(f"creep{b}_{n}", 0.0) for b in branches]
         self.conv_y, self.conv_z = esym.Real(f"wcy_{n}", 0.0), esym.Real(f"wcz_{n}", 0.0)
         self.segment = -1
         sg, r0, mu = self.sigma, table.radius, settings.friction
+        step = float(table.y[1] - table.y[0])
         conv_y, conv_z, cz = self.conv_y, self.conv_z, settings.damping
         one = clock if clock is not None else esym.Real(1.0)
         var, psi, psid, rho_mean = self.var, shared["psi"], shared["psid"], shared["rho_mean"]
@@ -82,19 +87,28 @@ class ProfileWheelLaw:
         def contact_point(b, tt, displacement, velocity, vabs, vs):
             """Forces on the wheel (x, y, z) [N] of contact branch b, zero without penetration."""
             v = {k: var[f"{k}_{b}"] for k in BRANCH_COEFFICIENTS}
-            dz = v["h0"] + tt * (v["h1"] + tt * (v["h2"] + tt * v["h3"])) - displacement[2]
-            hp = v["h1"] + tt * (2.0 * v["h2"] + 3.0 * tt * v["h3"])
-            delta = v["d0"] + v["d1"] * tt
-            c = esym.cos(delta)
-            # damping of the penetration rate (along the contact normal: a flange contact is damped
-            # laterally too), ramped in over the first 10 µm of penetration: no force jump when a
-            # contact point touches (a jump stalls Newton at every two-point contact)
-            rate = sg * hp * (velocity[1] - conv_y) - (velocity[2] - conv_z)
-            fv = (v["C0"] + v["C1"] * tt) * c ** 2.5 * dz ** 1.5 + cz * esym.min(dz * 1e5, esym.Real(1.0)) * rate
-            normal = esym.max(fv, zero) / c
+            # the cubic's curvature terms only within the segment [0, Δ] (linear beyond: a Newton
+            # iterate far outside would otherwise meet the cubic of a kinked segment, e.g. where a
+            # branch leaves the rail head)
+            tc = esym.min(esym.max(tt, zero), esym.Real(step))
+            dz = v["h0"] + tt * v["h1"] + tc * tc * (v["h2"] + tc * v["h3"]) - displacement[2]
+            hp = v["h1"] + tc * (2.0 * v["h2"] + 3.0 * tc * v["h3"])
+            # contact angle and Hertz stiffness from the step start (they vary slowly along a branch;
+            # the lateral force −σ·Q·h′ takes the slope of the step): c, s = cos δ, sin δ, kv = C cos^2.5 δ
+            c, sn, kv = self.cos[b], self.sin[b], self.kv[b]
+            fv = kv * dz ** 1.5
+            if cz > 0:
+                # damping of the penetration rate (along the contact normal: a flange contact is
+                # damped laterally too), ramped in over the first 10 µm of penetration: no force jump
+                # when a contact point touches (a jump stalls Newton at every two-point contact)
+                rate = sg * hp * (velocity[1] - conv_y) - (velocity[2] - conv_z)
+                fv = fv + cz * esym.min(dz * 1e5, esym.Real(1.0)) * rate
+                normal = esym.max(fv, zero) / c
+            else:
+                normal = fv / c
             xi_x = (velocity[0] - vs * (1.0 + v["p0"] + v["p1"] * tt - rho_mean)) / vabs
             xi_y = (velocity[1] - conv_y - vs * psi) / (vabs * c)
-            spin = psid * c / vabs - (sg * direction / r0) * esym.sin(delta)
+            spin = psid * c / vabs - (sg * direction / r0) * sn
             # Kalker coefficients f = k·N^(2/3) of the step's normal force N (the spin term's N^(1/3)
             # from the step start, self.m0[b]); Shen–Hedrick–Elkins with the creepages' magnitude from
             # the step start, self.creep[b] = |f·ξ|/N^(2/3) [N^(1/3)]: β = creep/(μ N^(1/3)) and
@@ -111,7 +125,7 @@ class ProfileWheelLaw:
             gate = dz > 0.0
             return (esym.IfThenElse(gate, fx, zero),
                     esym.IfThenElse(gate, -sg * fv * hp + fy * c, zero),
-                    esym.IfThenElse(gate, fv + sg * fy * esym.sin(delta), zero))
+                    esym.IfThenElse(gate, fv + sg * fy * sn, zero))
 
         def uf(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
             tt = sg * displacement[1] - var["yk"]
@@ -149,7 +163,9 @@ class ProfileContacts:
         self.wheels: list[tuple[ProfileWheelLaw, int, object]] = []   # law, wheel marker, RailContact
         self.y = np.zeros(0)
         self.gap = np.zeros(0)
-        self._explicit = np.zeros((0, table.n_branches, 2))      # per wheel and branch: N0^(1/3), |f·ξ|/N0^(2/3)
+        self._t_last = 0.0
+        # per wheel and branch: N0^(1/3), |f·ξ|/N0^(2/3), cos δ, sin δ, C cos^2.5 δ
+        self._explicit = np.zeros((0, table.n_branches, 5))
 
     def add_wheelset(self, mbs: exu.MainSystem, node: int, markers: tuple[int, int], profile, direction: int,
                      clock) -> tuple[ProfileWheelLaw, ProfileWheelLaw]:
@@ -163,7 +179,7 @@ class ProfileContacts:
             law.set_segment(int(self.table.segments(np.array([0.0]))[0]))
             self.wheels.append((law, marker, None))
         self.y, self.gap = np.zeros(len(self.wheels)), np.zeros(len(self.wheels))
-        self._explicit = np.zeros((len(self.wheels), self.table.n_branches, 2))
+        self._explicit = np.zeros((len(self.wheels), self.table.n_branches, 5))
         return laws
 
     def attach(self, law: ProfileWheelLaw, rail_contact) -> None:
@@ -196,7 +212,10 @@ class ProfileContacts:
         tab, mu, nb = self.table, self.settings.friction, self.table.n_branches
         sigma = np.array([w.sigma for w, _, _ in self.wheels])
         u = sigma * rel[:, 1]
-        seg = tab.segments(u)
+        # the segment where the wheel will be in the middle of the coming step (less extrapolation)
+        h = min(max(t - self._t_last, 0.0), 0.01)            # the step (from the last update)
+        self._t_last = t
+        seg = tab.segments(u + 0.5 * h * sigma * vrel[:, 1])
         for i in np.nonzero(seg != np.array([w.segment for w, _, _ in self.wheels]))[0]:
             self.wheels[i][0].set_segment(int(seg[i]))
         coef = tab.coefficients[seg]
@@ -239,11 +258,12 @@ class ProfileContacts:
         spin = psid * cos / vabs - (sigma[:, None] * direction / tab.radius) * sin
         m0 = normal ** (1.0 / 3.0)
         creep = np.hypot(b[..., 10] * xi_x, b[..., 11] * xi_y + direction * b[..., 12] * m0 * spin)
-        new = np.stack([m0, creep], axis=-1)
-        changed = np.abs(new - self._explicit) > 1e-5 * (np.abs(new) + 1e-3)
+        kv = (b[..., 6] + b[..., 7] * tt) * cos ** 2.5
+        new = np.stack([m0, creep, cos, sin, kv], axis=-1)
+        changed = np.abs(new - self._explicit) > 1e-6 * (np.abs(new) + 1e-3)
         for i, k, j in zip(*np.nonzero(changed)):
             law = self.wheels[i][0]
-            (law.m0 if j == 0 else law.creep)[k].SetValue(float(new[i, k, j]))
+            (law.m0, law.creep, law.cos, law.sin, law.kv)[j][k].SetValue(float(new[i, k, j]))
         self._explicit = np.where(changed, new, self._explicit)
 
     def derailed(self) -> int | None:

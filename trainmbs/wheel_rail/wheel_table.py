@@ -172,11 +172,20 @@ def wheel_table(wheelset: WheelsetSpec | None = None, track: TrackSpec | None = 
         # the slope from the heights (where a branch's lowest point is its end, e.g. the tread's edge
         # at the flange root, it is not tan of the wheel's profile angle); δ = atan(slope), so the
         # normal force is normal to the branch's height curve
-        # where the branch cannot touch (off the rail head) it stays 50 mm below the others, level
-        height = np.where(ok, q["height"] - h_ref, np.nanmin(np.where(ok, q["height"] - h_ref, np.nan)) - 0.05)
-        inner = ok & np.roll(ok, 1) & np.roll(ok, -1)
+        # where the branch cannot touch (off the rail head) its height falls away from the nearest
+        # valid one at the slope limit (continuous, with moderate cubics: a jump there would give
+        # cubics that explode when Newton iterates step outside their segment)
+        height = q["height"] - h_ref
+        if ok.any() and not ok.all():
+            iv = np.nonzero(ok)[0]
+            near = iv[np.clip(np.searchsorted(iv, np.arange(len(y))), 0, len(iv) - 1)]
+            left = iv[np.clip(np.searchsorted(iv, np.arange(len(y))) - 1, 0, len(iv) - 1)]
+            near = np.where(np.abs(left - np.arange(len(y))) < np.abs(near - np.arange(len(y))), left, near)
+            height = np.where(ok, height, height[near] - MAX_SLOPE * np.abs(y - y[near]))
+        elif not ok.any():
+            height = np.full(len(y), -0.1)
         # slopes beyond 80° (a flange back facing the rail) are clamped: such a point never carries load
-        slope = np.clip(np.where(inner, np.gradient(height, y), 0.0), -MAX_SLOPE, MAX_SLOPE)
+        slope = np.clip(np.gradient(height, y), -MAX_SLOPE, MAX_SLOPE)
         A = 0.5 * np.cos(q["alpha"]) / q["r"]
         B = 0.5 * (q["curv_w"] + q["curv_r"])
         a, b, _, G = hertz(A, B, 1.0, E_STEEL, NU_STEEL)
