@@ -29,13 +29,17 @@ class Defect(Protocol):
     def evaluate(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
 
 
-def _check_target(obj: object) -> None:
-    check_choice("direction", getattr(obj, "direction"), DIRECTIONS)
-    check_choice("rail", getattr(obj, "rail"), RAIL_CHOICES)
+class _Checked:
+    """Validation shared by the defects: field ranges (``spec``) and the direction/rail choices."""
+
+    def __post_init__(self) -> None:
+        check(self)
+        check_choice("direction", getattr(self, "direction"), DIRECTIONS)
+        check_choice("rail", getattr(self, "rail"), RAIL_CHOICES)
 
 
 @dataclass(frozen=True)
-class Sinusoid:
+class Sinusoid(_Checked):
     """Harmonic irregularity r = A·sin(2π(s − start)/λ + phase) for start ≤ s ≤ start + length, 0
     elsewhere (``length`` = inf: everywhere from ``start``). Value and slope jump at the ends unless
     the phase and length make them vanish; use for steady-state (frequency-response) checks."""
@@ -48,10 +52,6 @@ class Sinusoid:
     direction: str = "vertical"
     rail: str = "both"
 
-    def __post_init__(self) -> None:
-        check(self)
-        _check_target(self)
-
     def evaluate(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(r [m], r′ [m/m]) at positions s [m]."""
         s = np.asarray(s, dtype=float)
@@ -63,7 +63,7 @@ class Sinusoid:
 
 
 @dataclass(frozen=True)
-class CosineDip:
+class CosineDip(_Checked):
     """Rail-joint dip r = −(depth/2)·(1 + cos(2π(s − position)/length)) for |s − position| ≤ length/2,
     0 elsewhere: lowest (−depth) at ``position``, value and slope 0 at both ends (C¹)."""
 
@@ -72,10 +72,6 @@ class CosineDip:
     position: float = spec(unit="m")
     direction: str = "vertical"
     rail: str = "both"
-
-    def __post_init__(self) -> None:
-        check(self)
-        _check_target(self)
 
     def evaluate(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(r [m], r′ [m/m]) at positions s [m]."""
@@ -88,7 +84,7 @@ class CosineDip:
 
 
 @dataclass(frozen=True)
-class Step:
+class Step(_Checked):
     """Step of ``height`` at ``position``, smoothed by a half-cosine over ``smoothing`` metres centred
     on it: r = (h/2)(1 − cos(π(s − position + L/2)/L)) inside, 0 before, h after (C¹, slope ≤ πh/2L)."""
 
@@ -97,10 +93,6 @@ class Step:
     smoothing: float = spec(0.05, unit="m", gt=0)
     direction: str = "vertical"
     rail: str = "both"
-
-    def __post_init__(self) -> None:
-        check(self)
-        _check_target(self)
 
     def evaluate(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(r [m], r′ [m/m]) at positions s [m]."""
