@@ -56,12 +56,14 @@ class CreepParameters:
         return self.wheel_load * 2 * self.conicity / (2 * self.b)
 
 
-def _creep_connector(mbs: exu.MainSystem, wheelset_body: int, ground: int, y_track: float, z_axle: float,
-                     p, profile, direction: int, clock, track_law) -> tuple[int, object]:
-    """The compiled creep element shared by the linear and the profile model. ``p`` holds f11, f22,
-    b, r0, W, μ; ``track_law(y)`` gives the symbolic rolling-radius difference Δr(y) [m] and the
-    non-creep lateral force on the wheelset [N] (gravitational stiffness, flange) at the wheelset's
-    lateral displacement y relative to the rails."""
+def add_wheelset_creep(mbs: exu.MainSystem, wheelset_body: int, ground: int, y_track: float, z_axle: float,
+                       params: CreepParameters, profile, direction: int, clock=None) -> tuple[int, object]:
+    """Add the lateral creep element of one wheelset; returns the connector number and its compiled
+    function (keep it alive as long as the system). ``profile`` is the train's SpeedProfile (V
+    enters compiled, as in the guidance)."""
+    p = params
+    kg = p.gravitational_stiffness()
+    gap, kf = p.flange_clearance, p.flange_stiffness
     one = clock if clock is not None else esym.Real(1.0)
 
     def uf(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness, damping,
@@ -71,15 +73,15 @@ def _creep_connector(mbs: exu.MainSystem, wheelset_body: int, ground: int, y_tra
         # offset[1]: lateral rail position (alignment) at the wheelset, offset[3]: its rate ṡ·y_r′
         y, psi = displacement[1] - offset[1], rotation[2]
         yd, psid = velocity[1] - offset[3], angularVelocity[2]
-        dr, f_track = track_law(y)
+        flange = esym.IfThenElse(y > gap, kf * (y - gap), esym.IfThenElse(y < -gap, kf * (y + gap), esym.Real(0.0)))
         fc = -2.0 * p.f22 * (yd / v - direction * psi)                       # lateral creep, both wheels
-        mc = -2.0 * p.f11 * p.b * (p.b * psid / v + direction * dr / (2.0 * p.r0))
+        mc = -2.0 * p.f11 * p.b * (p.b * psid / v + direction * p.conicity * y / p.r0)
         beta = esym.sqrt((0.5 * fc) ** 2 + (mc / (2.0 * p.b)) ** 2 + esym.Real(1e-12)) / (p.friction * p.wheel_load)
         eps = esym.IfThenElse(beta <= 3.0, 1.0 - beta / 3.0 + beta * beta / 27.0, 1.0 / beta)
         zero = esym.Real(0.0) * y
         # the connector applies −(returned vector) to the wheelset (spring convention); the terms in
         # y and ψ also hold the wheelset in the static solution (velocities are zero there)
-        return [zero, -(eps * fc + f_track), zero, zero, zero, -eps * mc]
+        return [zero, -(eps * fc - kg * y - flange), zero, zero, zero, -eps * mc]
 
     fn = CreateSymbolicUserFunction(mbs, uf, "springForceTorqueUserFunction",
                                     itemTypeName="ObjectConnectorRigidBodySpringDamper")
@@ -89,22 +91,6 @@ def _creep_connector(mbs: exu.MainSystem, wheelset_body: int, ground: int, y_tra
         markerNumbers=[m0, m1], springForceTorqueUserFunction=fn,
         visualization=eii.VRigidBodySpringDamper(show=False)))
     return obj, fn
-
-
-def add_wheelset_creep(mbs: exu.MainSystem, wheelset_body: int, ground: int, y_track: float, z_axle: float,
-                       params: CreepParameters, profile, direction: int, clock=None) -> tuple[int, object]:
-    """Add the lateral creep element of one wheelset; returns the connector number and its compiled
-    function (keep it alive as long as the system). ``profile`` is the train's SpeedProfile (V
-    enters compiled, as in the guidance)."""
-    p = params
-    kg = p.gravitational_stiffness()
-    gap, kf = p.flange_clearance, p.flange_stiffness
-
-    def linear_track(y):
-        flange = esym.IfThenElse(y > gap, kf * (y - gap), esym.IfThenElse(y < -gap, kf * (y + gap), esym.Real(0.0)))
-        return 2.0 * p.conicity * y, -kg * y - flange
-
-    return _creep_connector(mbs, wheelset_body, ground, y_track, z_axle, p, profile, direction, clock, linear_track)
 
 
 def creep_parameters_from_profiles(wheel_load: float, amplitude: float = 3e-3, shear_modulus: float = 8.0e10,
