@@ -129,7 +129,7 @@ def test_3d_car_in_profile_mode_keeps_its_loads_and_recentres_after_a_kick():
     assert np.max(np.abs(raw.Y[-n:])) < np.max(np.abs(raw.Y[:n]))
     ws = [b for b in model.bodies if "/ws" in b.name]
     y_end = [abs(model.mbs.GetNodeOutput(b.node, exu.OutputVariableType.Position)[1]) for b in ws]
-    assert max(y_end) < model.creep_params_flange
+    assert max(y_end) < model.flange_clearance
 
 
 def test_profile_contact_forces_reach_the_deck_where_the_wheels_are():

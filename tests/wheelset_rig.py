@@ -79,7 +79,7 @@ def wheelset_rig(v: float, y0: float, hertz_G: float, wheel_table=None, friction
     for rail, y in ((0, B), (1, -B)):
         wl = wheel_laws[rail]
         rc = RailContact(mbs, None, ground, TrackLine(f"r{rail}", y, 0.0), markers[rail], law, laws, 0.0, guide,
-                         guide=False, user_function=wl.user_function if wl is not None else None)
+                         guide=False, wheel_law=wl)
         keep.append(rc)
         if wl is not None:
             wheels.attach(wl, rc)

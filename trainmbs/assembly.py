@@ -93,7 +93,7 @@ class Model:
     creep_elements: list = field(default_factory=list)
     profile: object | None = None                    # trainmbs.wheel_contact.ProfileContacts
     wheel_pairs: list = field(default_factory=list)   # profile contact: (left, right) contact indices per wheelset
-    creep_params_flange: float | None = None
+    flange_clearance: float | None = None        # m: where the flange touches (creep and profile models)
     _modal_index: int = 0
     _shape_y: np.ndarray | None = None
     _shape_z: np.ndarray | None = None
@@ -203,11 +203,6 @@ class Model:
             return dz
         return dz - law.table.height_at(law.sigma * np.asarray(dy))[0]
 
-    @property
-    def wheel_laws(self) -> list:
-        """Profile contact: the wheel laws in contact order (empty otherwise)."""
-        return [c.contact.wheel_law for c in self.contacts if c.contact.wheel_law is not None]
-
 
 def RIGID_TRACK_LINES(track: int, gauge_half: float = 0.75, z: float = 0.0) -> tuple[TrackLine, TrackLine]:
     """Rail lines of a rigid straight track (no bridge): rails at ±0.75 m, rail top at z = 0."""
@@ -291,9 +286,7 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
                        if creep else cp.law)
                 wl = wheel_laws[k] if wheel_laws else None
                 rc = RailContact(mbs, bridge if isinstance(line, Line) else None, ground, line, cp.marker,
-                                 law, laws, s0, guidance, guide=not creep,
-                                 user_function=wl.user_function if wl is not None else None)
-                rc.wheel_law = wl
+                                 law, laws, s0, guidance, guide=not creep, wheel_law=wl)
                 if wl is not None:
                     model.profile.attach(wl, rc)
                 model.contacts.append(ContactInfo(rc, cp, ti, ci, s0, train.track))
@@ -349,7 +342,7 @@ def _wheel_laws(model: Model, car: CarModel, train: Train) -> list:
     from .wheel_rail.wheel_table import wheel_table
     if model.profile is None:
         model.profile = ProfileContacts(wheel_table())
-        model.creep_params_flange = model.profile.table.y_flange
+        model.flange_clearance = model.profile.table.y_flange
     first = len(model.contacts)
     wheelsets = [b for b in car.bodies if "/ws" in b.name]
     out = []
@@ -369,7 +362,7 @@ def _add_creep(model: Model, car: CarModel, train: Train, guidance, y_track: flo
     mbs, v = model.mbs, car.vehicle
     r = v.wheel_radius
     if model.profile is None:
-        model.creep_params_flange = params.flange_clearance
+        model.flange_clearance = params.flange_clearance
     first = len(model.contacts) - len(car.contacts)        # the car's contacts: ws0 L, ws0 R, ws1 L, ...
     wheelsets = [b for b in car.bodies if "/ws" in b.name]
     for k, b in enumerate(wheelsets):
@@ -434,7 +427,7 @@ def _static_segments(model: Model) -> list[int]:
     if model.profile is None:
         return []
     model.profile.update(model.mbs, 0.0)
-    return [law.segment for law, _, _ in model.profile.wheels]
+    return model.profile.segments.tolist()
 
 
 def _store_initial(mbs: exu.MainSystem, q: np.ndarray, v: np.ndarray) -> None:

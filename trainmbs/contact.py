@@ -169,14 +169,15 @@ class RailContact:
 
     def __init__(self, mbs: exu.MainSystem, bridge: BridgeBody | None, ground: int, line: Line,
                  wheel_marker: int, law: ContactLaw, laws: CompiledLaws, s0: float, guidance=None,
-                 guide: bool = True, user_function=None) -> None:
+                 guide: bool = True, wheel_law=None) -> None:
         self.mbs = mbs
         self.law = law
         self.line = line
         k, c = law.vectors()
-        # ``user_function``: a compiled law of its own with its convective variables, e.g. the
-        # per-wheel profile contact (trainmbs.wheel_contact); it always needs both rail velocities
-        uf, self.conv_y, self.conv_z = user_function if user_function is not None else laws.law(law.kind)
+        # ``wheel_law``: the per-wheel profile contact (trainmbs.wheel_contact.ProfileWheelLaw) brings
+        # its own compiled law and convective variables; it always needs both rail velocities
+        self.wheel_law = wheel_law
+        uf, self.conv_y, self.conv_z = wheel_law.user_function if wheel_law is not None else laws.law(law.kind)
         self.offset_z = law.radius
         # the ground marker stays at x = 0: the approach connector's y/z components do not depend on
         # x, and the guidance takes the track coordinate s0 + travel(t) from its offset and time
@@ -203,8 +204,7 @@ class RailContact:
         self.ry_rate = 0.0
         self.s = s0
         self._conv = (0.0, 0.0)
-        self._damp_y, self._damp_z = (law.cy > 0, law.cz > 0) if user_function is None else (True, True)
-        self.wheel_law = None        # the per-wheel profile law behind ``user_function``, if any
+        self._damp_y, self._damp_z = (law.cy > 0, law.cz > 0) if wheel_law is None else (True, True)
 
     def set_convective(self, vy: float, vz: float) -> None:
         """Convective velocities of the rail point [m/s]: ṡ·∂u_y/∂s and ṡ·(∂u_z/∂s + r′).

@@ -143,7 +143,7 @@ def analyse(model: Model, raw: RawHistories, simulated: float) -> tuple[dict[str
                     for idx in (left, right):
                         c = model.contacts[idx]
                         lat[:, k] -= 0.5 * model.irregularity(c.track, c.point.rail, raw.s[:, idx])[2]
-            gap = model.creep_params_flange
+            gap = model.flange_clearance
             summary["wheel_rail_lateral_displacement"] = {
                 "max_m": float(np.max(np.abs(lat))) if lat.size else 0.0,
                 "flange_clearance_m": gap,

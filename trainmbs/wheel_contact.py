@@ -66,7 +66,7 @@ class ProfileWheelLaw:
     def __init__(self, mbs: exu.MainSystem, table: WheelTable, side: int, shared: dict, profile,
                  direction: int, clock, settings: WheelContactSettings = WheelContactSettings()) -> None:
         n = id(self)
-        self.table, self.sigma, self.direction, self.profile = table, 1.0 if side == 0 else -1.0, direction, profile
+        self.table, self.sigma, self.direction = table, 1.0 if side == 0 else -1.0, direction
         branches = range(table.n_branches)
         self.names = ["yk"] + [f"{k}_{b}" for b in branches for k in BRANCH_COEFFICIENTS]
         self.var = {k: esym.Real(f"{k}_{n}", 0.0) for k in self.names}
@@ -76,7 +76,6 @@ class ProfileWheelLaw:
         self.kv = [esym.Real(f"kv{b}_{n}", 0.0) for b in branches]
         self.creep = [esym.Real(f"creep{b}_{n}", 0.0) for b in branches]
         self.conv_y, self.conv_z = esym.Real(f"wcy_{n}", 0.0), esym.Real(f"wcz_{n}", 0.0)
-        self.segment = -1
         sg, r0, mu = self.sigma, table.radius, settings.friction
         step = float(table.y[1] - table.y[0])
         conv_y, conv_z, cz = self.conv_y, self.conv_z, settings.damping
@@ -144,7 +143,6 @@ class ProfileWheelLaw:
         """Load the table coefficients of grid segment k."""
         for name, val in zip(self.names, self.table.coefficients[k]):
             self.var[name].SetValue(float(val))
-        self.segment = k
 
 
 class ProfileContacts:
@@ -164,6 +162,9 @@ class ProfileContacts:
         self.y = np.zeros(0)
         self.gap = np.zeros(0)
         self._t_last = 0.0
+        # per wheel, fixed at build time: side σ, direction, wheelset
+        self._sigma, self._direction, self._wheelset = np.zeros(0), np.zeros((0, 1)), np.zeros(0, int)
+        self.segments = np.zeros(0, int)          # each wheel's current table segment
         # per wheel and branch: N0^(1/3), |f·ξ|/N0^(2/3), cos δ, sin δ, C cos^2.5 δ
         self._explicit = np.zeros((0, table.n_branches, 5))
 
@@ -175,11 +176,17 @@ class ProfileContacts:
         self.wheelsets.append(dict(node=node, ref=ref, shared=shared, index=-1, profile=profile))
         laws = tuple(ProfileWheelLaw(mbs, self.table, side, shared, profile, direction, clock, self.settings)
                      for side in (0, 1))
+        centre = int(self.table.segments(np.array([0.0]))[0])
         for law, marker in zip(laws, markers):
-            law.set_segment(int(self.table.segments(np.array([0.0]))[0]))
+            law.set_segment(centre)
             self.wheels.append((law, marker, None))
-        self.y, self.gap = np.zeros(len(self.wheels)), np.zeros(len(self.wheels))
-        self._explicit = np.zeros((len(self.wheels), self.table.n_branches, 5))
+        nw = len(self.wheels)
+        self.y, self.gap = np.zeros(nw), np.zeros(nw)
+        self._sigma = np.array([w.sigma for w, _, _ in self.wheels])
+        self._direction = np.array([[w.direction] for w, _, _ in self.wheels], float)
+        self._wheelset = np.repeat(np.arange(len(self.wheelsets)), 2)
+        self.segments = np.append(self.segments, [centre, centre])
+        self._explicit = np.zeros((nw, self.table.n_branches, 5))
         return laws
 
     def attach(self, law: ProfileWheelLaw, rail_contact) -> None:
@@ -187,12 +194,6 @@ class ProfileContacts:
         for i, (w, m, _) in enumerate(self.wheels):
             if w is law:
                 self.wheels[i] = (w, m, rail_contact)
-
-    def law_of(self, rail_contact) -> ProfileWheelLaw | None:
-        return next((w for w, _, rc in self.wheels if rc is rail_contact), None)
-
-    def index_of(self, law: ProfileWheelLaw) -> int:
-        return next(i for i, (w, _, _) in enumerate(self.wheels) if w is law)
 
     def update(self, mbs: exu.MainSystem, t: float) -> None:
         pos_t, vel_t = exu.OutputVariableType.Position, exu.OutputVariableType.Velocity
@@ -209,27 +210,22 @@ class ProfileContacts:
             vrel[i, 2] -= rc._conv[1]
         q = np.asarray(mbs.systemData.GetODE2Coordinates())
         qd = np.asarray(mbs.systemData.GetODE2Coordinates_t())
-        tab, mu, nb = self.table, self.settings.friction, self.table.n_branches
-        sigma = np.array([w.sigma for w, _, _ in self.wheels])
+        tab, sigma, direction, per = self.table, self._sigma, self._direction, self._wheelset
         u = sigma * rel[:, 1]
         # the segment where the wheel will be in the middle of the coming step (less extrapolation)
         h = min(max(t - self._t_last, 0.0), 0.01)            # the step (from the last update)
         self._t_last = t
         seg = tab.segments(u + 0.5 * h * sigma * vrel[:, 1])
-        for i in np.nonzero(seg != np.array([w.segment for w, _, _ in self.wheels]))[0]:
+        for i in np.nonzero(seg != self.segments)[0]:
             self.wheels[i][0].set_segment(int(seg[i]))
-        coef = tab.coefficients[seg]
-        tt = (u - coef[:, 0])[:, None]
-        b = coef[:, 1:].reshape(nw, nb, -1)                       # (wheel, branch, coefficient)
-        height = b[..., 0] + tt * (b[..., 1] + tt * (b[..., 2] + tt * b[..., 3]))
-        pen = np.maximum(height - rel[:, 2:3], 0.0)
-        delta = b[..., 4] + b[..., 5] * tt
-        cos, sin = np.cos(delta), np.sin(delta)
-        normal = (b[..., 6] + b[..., 7] * tt) * cos ** 1.5 * pen ** 1.5
-        rho = b[..., 8] + b[..., 9] * tt
-        n23 = normal ** (2.0 / 3.0)
-        f11 = b[..., 10] * n23
-        self.y, self.gap = rel[:, 1], rel[:, 2] - height.max(axis=1)
+        self.segments = seg
+        v = tab.branch_values(u, seg)                          # (wheel, branch)
+        pen = np.maximum(v["height"] - rel[:, 2:3], 0.0)
+        cos, sin = np.cos(v["delta"]), np.sin(v["delta"])
+        normal = v["C"] * cos ** 1.5 * pen ** 1.5
+        f11 = v["k11"] * normal ** (2.0 / 3.0)
+        self.y, self.gap = rel[:, 1], rel[:, 2] - v["height"].max(axis=1)
+        state = np.empty((len(self.wheelsets), 4))           # ψ, ψ̇, ρ̄, speed per wheelset
         for k, ws in enumerate(self.wheelsets):
             i = ws["index"]
             if i < 0:
@@ -238,28 +234,21 @@ class ProfileContacts:
             d0, d1, d2, d3 = qd[i + 3:i + 7]
             w = slice(2 * k, 2 * k + 2)
             den = f11[w].sum()
-            ws["psi_v"] = float(np.arctan2(2 * (e0 * e3 + e1 * e2), 1 - 2 * (e2 * e2 + e3 * e3)))
-            ws["psid_v"] = float(2 * (-e3 * d0 - e2 * d1 + e1 * d2 + e0 * d3))
-            ws["rho_v"] = float((f11[w] * rho[w]).sum() / den) if den > 0 else 0.0
-            ws["speed"] = float(ws["profile"].velocity(t))
-            sh = ws["shared"]
-            sh["psi"].SetValue(ws["psi_v"])
-            sh["psid"].SetValue(ws["psid_v"])
-            sh["rho_mean"].SetValue(ws["rho_v"])
-        per = np.repeat(np.arange(len(self.wheelsets)), 2)
-        vabs = np.maximum(np.abs([self.wheelsets[k]["speed"] for k in per]), 0.1)[:, None]
-        direction = np.array([w.direction for w, _, _ in self.wheels], float)[:, None]
+            state[k] = (np.arctan2(2 * (e0 * e3 + e1 * e2), 1 - 2 * (e2 * e2 + e3 * e3)),
+                        2 * (-e3 * d0 - e2 * d1 + e1 * d2 + e0 * d3),
+                        (f11[w] * v["rho"][w]).sum() / den if den > 0 else 0.0,
+                        ws["profile"].velocity(t))
+            for name, value in zip(("psi", "psid", "rho_mean"), state[k]):
+                ws["shared"][name].SetValue(float(value))
+        psi, psid, rho_mean, speed = (state[per, j:j + 1] for j in range(4))
+        vabs = np.maximum(np.abs(speed), 0.1)
         vs = direction * vabs
-        psi = np.array([self.wheelsets[k]["psi_v"] for k in per])[:, None]
-        psid = np.array([self.wheelsets[k]["psid_v"] for k in per])[:, None]
-        rho_mean = np.array([self.wheelsets[k]["rho_v"] for k in per])[:, None]
-        xi_x = (vrel[:, 0:1] - vs * (1.0 + rho - rho_mean)) / vabs
+        xi_x = (vrel[:, 0:1] - vs * (1.0 + v["rho"] - rho_mean)) / vabs
         xi_y = (vrel[:, 1:2] - vs * psi) / (vabs * cos)
         spin = psid * cos / vabs - (sigma[:, None] * direction / tab.radius) * sin
         m0 = normal ** (1.0 / 3.0)
-        creep = np.hypot(b[..., 10] * xi_x, b[..., 11] * xi_y + direction * b[..., 12] * m0 * spin)
-        kv = (b[..., 6] + b[..., 7] * tt) * cos ** 2.5
-        new = np.stack([m0, creep, cos, sin, kv], axis=-1)
+        creep = np.hypot(v["k11"] * xi_x, v["k22"] * xi_y + direction * v["k23"] * m0 * spin)
+        new = np.stack([m0, creep, cos, sin, v["C"] * cos ** 2.5], axis=-1)
         changed = np.abs(new - self._explicit) > 1e-6 * (np.abs(new) + 1e-3)
         for i, k, j in zip(*np.nonzero(changed)):
             law = self.wheels[i][0]
@@ -268,5 +257,5 @@ class ProfileContacts:
 
     def derailed(self) -> int | None:
         """Index of a wheel whose flange tip has passed the rail crown, if any."""
-        over = np.nonzero(np.array([w.sigma for w, _, _ in self.wheels]) * self.y > self.table.y_derail)[0]
+        over = np.nonzero(self._sigma * self.y > self.table.y_derail)[0]
         return int(over[0]) if over.size else None

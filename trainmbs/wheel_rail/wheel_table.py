@@ -79,17 +79,29 @@ class WheelTable:
         of k11, k22, k23."""
         return _coefficients(self)
 
+    def branch_values(self, y: np.ndarray, segment: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """The running law's per-branch values at positions y [m], arrays (..., n_branches), on the
+        grid segments ``segment`` (default: each y's own): ``height`` [m] and ``slope`` [-] of the cubic
+        Hermite interpolation (its curvature terms held at the segment's ends outside it, as in the
+        compiled law), linear ``delta`` [rad], Hertz stiffness ``C`` = G^{-3/2} [N/m^1.5] and ``rho``
+        [-], and the segment means ``k11``, ``k22`` [N^{1/3}], ``k23`` [m]."""
+        y = np.asarray(y, float)
+        c = self.coefficients[self.segments(y) if segment is None else segment]
+        t = (y - c[..., 0])[..., None]
+        tc = np.clip(t, 0.0, self.y[1] - self.y[0])
+        b = c[..., 1:].reshape(*c.shape[:-1], self.n_branches, len(BRANCH_COEFFICIENTS))
+        v = {k: b[..., i] for i, k in enumerate(BRANCH_COEFFICIENTS)}
+        return {"height": v["h0"] + t * v["h1"] + tc * tc * (v["h2"] + tc * v["h3"]),
+                "slope": v["h1"] + tc * (2.0 * v["h2"] + 3.0 * tc * v["h3"]),
+                "delta": v["d0"] + v["d1"] * t, "C": v["C0"] + v["C1"] * t, "rho": v["p0"] + v["p1"] * t,
+                "k11": v["k11"], "k22": v["k22"], "k23": v["k23"]}
+
     def height_at(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Contact height [m] (the higher branch) and its slope [-] of the running law's cubic Hermite
         interpolation at y [m]."""
-        y = np.asarray(y, float)
-        c = self.coefficients[self.segments(y)]
-        t = (y - c[..., 0])[..., None]
-        hb = np.stack([c[..., 1 + 13 * b:5 + 13 * b] for b in range(self.n_branches)], axis=-2)   # (..., nb, 4)
-        h = hb[..., 0] + t * (hb[..., 1] + t * (hb[..., 2] + t * hb[..., 3]))
-        s = hb[..., 1] + t * (2 * hb[..., 2] + 3 * t * hb[..., 3])
-        k = np.argmax(h, axis=-1)[..., None]
-        return np.take_along_axis(h, k, -1)[..., 0], np.take_along_axis(s, k, -1)[..., 0]
+        v = self.branch_values(y)
+        k = np.argmax(v["height"], axis=-1)[..., None]
+        return np.take_along_axis(v["height"], k, -1)[..., 0], np.take_along_axis(v["slope"], k, -1)[..., 0]
 
     def contact_G(self, y: float) -> float:
         """Hertz constant [m/N^{2/3}] of the branch in contact (the highest) at y [m]."""
