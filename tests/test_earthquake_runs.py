@@ -177,9 +177,11 @@ def _lateral_quake(tmp_path, amplitude: float, frequency: float = 1.5) -> dict:
     return run_trains(scenario_from_mapping(d), tmp_path / f"o{amplitude:g}")
 
 
-def _finite_safety(s: dict) -> None:
+def _finite_safety(s: dict, h_limit: float = 1e6) -> None:
+    """Finite safety results and axle forces H below ``h_limit`` [N] (a blown-up state gives orders
+    of magnitude more)."""
     rs = s["running_safety"]
-    assert all(np.isfinite(a["H_max"]) and a["H_max"] < 1e6 for a in rs["axles"])     # N: no blown-up state
+    assert all(np.isfinite(a["H_max"]) and a["H_max"] < h_limit for a in rs["axles"])
     assert np.isfinite(rs["derailment_quotient_2m"]["value"])
 
 
@@ -205,8 +207,14 @@ def test_strong_lateral_quake_derails_the_car_with_a_clean_verdict(tmp_path):
     and wheel lifts that the car survives.)"""
     s = _lateral_quake(tmp_path, 10.0)
     assert s["status"] == "derailed" and 0.5 < s["derailment"]["time"] < 2.0
-    assert abs(s["derailment"]["lateral"]) > 0.04          # the flange tip past the rail crown
-    _finite_safety(s)
+    # the wheel is off the rail: its flange tip past the rail crown sideways (45 mm), or the wheel
+    # lifted above the flange height (28 mm) — which of the two a violent event reaches first
+    # depends on the details of the last steps
+    d = s["derailment"]
+    assert abs(d["lateral"]) > 0.04 or d["lift"] > 0.028
+    # flange impacts of the thrown wheelsets reach ~1 MN: a 1.8 t wheelset hitting the flank
+    # (contact stiffness ~1e10 N/m) at 0.25 m/s sideways peaks at v·√(k·m) ≈ 1 MN
+    _finite_safety(s, h_limit=5e6)
     rs = s["running_safety"]
     assert not rs["passed"] and (rs["flange_climb"]["events"] + rs["wheel_lift"]["events"]) > 0
     assert (tmp_path / "o10" / "timeseries.nc").exists()

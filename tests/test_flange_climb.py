@@ -41,9 +41,10 @@ T_YAW, T_END = 1.0, 6.0
 DAMPING = 1e5
 
 
-def climb(mu: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def climb(mu: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     """Run the rig; returns the left wheel's Y [N] (on the rail, outwards), Q [N] and its lateral
-    position relative to the rail [m], up to the climb."""
+    position relative to the rail [m], up to the climb, and how many contact points were found
+    in penetration when they entered the step (the compiled law skips points with a gap)."""
     tab = wheel_table()
     rig = wheelset_rig(V, 0.0, 5e-8, wheel_table=tab, friction=mu, load=LOAD, damping=DAMPING)
     mbs = rig.mbs
@@ -75,13 +76,14 @@ def climb(mu: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     s.timeIntegration.newton.useModifiedNewton = True
     exu.SolveDynamic(mbs, s)
     f, u = mbs.GetSensorStoredData(force), mbs.GetSensorStoredData(disp)
-    return f[:, 2], -f[:, 3], u[:, 2]
+    return f[:, 2], -f[:, 3], u[:, 2], rig.wheels.missed
 
 
 @pytest.mark.parametrize("mu", [0.3, 0.5])
 def test_wheel_climbs_the_flange_at_the_nadal_limit(mu):
-    Y, Q, y = climb(mu)
+    Y, Q, y, missed = climb(mu)
     nadal = nadal_limit(math.radians(70.0), mu)
+    assert missed == 0                          # the flange and flank points entered in time
     assert y.max() > 0.010                      # the wheel did climb past the 70° flank (6.7–8 mm)
     on_rail = Q > 0.2 * Q[0]
     yq = np.where(on_rail, Y / np.where(on_rail, Q, 1.0), 0.0)

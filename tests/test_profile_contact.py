@@ -103,6 +103,7 @@ def test_s1002_free_wheelset_follows_the_nonlinear_low_speed_limit():
     assert ref[-1000:].max() < 0.85 * amp  # the reference does decay: the inclined normal forces act
     err = np.abs(ref - y).max() / amp
     assert err < 0.03, err
+    assert rig.wheels.missed == 0      # each tread branch entered the step before it touched
 
 
 def test_3d_car_in_profile_mode_keeps_its_loads_and_recentres_after_a_kick():

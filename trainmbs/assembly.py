@@ -393,8 +393,9 @@ def static_equilibrium(model: Model, settings: exu.SimulationSettings | None = N
         model.ground_motion.enabled = False       # the static solution stands on ground at rest
     v0 = mbs.systemData.GetODE2Coordinates_t(configuration=exu.ConfigurationType.Initial)
     _prepenetrate(model)
-    # the profile contact's table segments follow the wheels between static solutions (the static
-    # solver calls no PreStep): solve again from the last solution until no wheel changes segment
+    # the profile contact's table segments and evaluated contact points follow the wheels between
+    # static solutions (the static solver calls no PreStep): solve again from the last solution
+    # until no wheel changes them
     for _ in range(8):
         segments = _static_segments(model)
         try:
@@ -422,12 +423,13 @@ def static_equilibrium(model: Model, settings: exu.SimulationSettings | None = N
     model.static = False
 
 
-def _static_segments(model: Model) -> list[int]:
-    """Place the profile contact's wheels at their current positions; their table segments."""
+def _static_segments(model: Model) -> list:
+    """Place the profile contact's wheels at their current positions; their table segments and
+    the contact points the law evaluates."""
     if model.profile is None:
         return []
     model.profile.update(model.mbs, 0.0)
-    return model.profile.segments.tolist()
+    return model.profile.segments.tolist() + model.profile.active.ravel().tolist()
 
 
 def _store_initial(mbs: exu.MainSystem, q: np.ndarray, v: np.ndarray) -> None:

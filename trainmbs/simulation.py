@@ -215,7 +215,7 @@ def simulate(model: Model, end_time: float, settings: SolverSettings,
                 raise Derailment(f"{label} climbed over the rail (flange tip past the rail crown, lateral "
                                  f"{1e3 * prof.y[i]:.1f} mm) at t = {t:.3f} s")
             if prof.gap[i] > settings.derailment_lift:
-                derailed.update(time=float(t), contact=label, lift=float(prof.gap[i]))
+                derailed.update(time=float(t), contact=label, lift=float(prof.gap[i]), lateral=float(prof.y[i]))
                 raise Derailment(f"{label} lifted {1e3 * prof.gap[i]:.1f} mm at t = {t:.3f} s")
         elif steps[0] % 10 == 0 and model.contacts:
             for c in model.contacts:

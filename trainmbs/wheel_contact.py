@@ -23,15 +23,20 @@ rail, σ = +1 left, −1 right:
   plane's lateral tangent (0, cos δ, σ sin δ): its vertical part is what makes a flanging wheel with a
   positive angle of attack climb at Nadal's Y/Q.
 
+The saturation bounds the creep force vector, |F| ≤ μN of the step (friction circle): at full
+sliding |F| = μN along the step's creepage.
+
 Explicit from the step start (:class:`ProfileContacts`, vectorised over all wheels): ψ, ψ̇, ρ̄, the
-table segment, each contact point's angle δ and Hertz stiffness C cos^2.5 δ (slowly varying along a
-branch; the slope h′ of the lateral force and the penetration are the step's), each contact point's creepage magnitude |f·ξ|/N^{2/3} of the saturation (evaluated with
-the same formulas) and the N^{1/3} of the spin coefficient f23 = k23·N; implicit in the step: the
-positions and velocities, hence the normal forces N, the creepages and the creep forces ε·f(N)·ξ with
-ε of the step's N (saturated: |F| = μN of the step, whatever N does within it). (A compiled expression is evaluated as a
-tree without shared subexpressions: these inside the step would cost several times the rest.) Contact points with no
-penetration are skipped (lazy IfThenElse). The spin moment about the contact normal is not applied
-(a Cartesian connector carries forces only).
+speed V, the table segment, each contact point's angle δ and Hertz stiffness C cos^2.5 δ (slowly
+varying along a branch; the slope h′ of the lateral force and the penetration are the step's), its
+creepage magnitude |f·ξ|/N^{2/3} of the saturation (evaluated with the same formulas) and its spin
+term f23·φ/N^{2/3}; implicit in the step: the positions and velocities, hence the normal forces N,
+the creepages and the creep forces ε·f(N)·ξ with ε of the step's N, and the bound μN/|f·ξ| of the
+step's creepage. A compiled expression is evaluated as a tree without shared subexpressions, so the
+law is written as vector expressions (a scalar times a vector evaluates the scalar once), and only
+contact points whose gap at the step start is small enough to close within the step are evaluated
+(a gate set per step, :data:`GATE_GAP`; the others cost a comparison). The spin moment about the
+contact normal is not applied (a Cartesian connector carries forces only).
 """
 from __future__ import annotations
 
@@ -41,8 +46,7 @@ import exudyn as exu
 import numpy as np
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
-from .contact import symbolic_travel
-from .wheel_rail.wheel_table import BRANCH_COEFFICIENTS, WheelTable
+from .wheel_rail.wheel_table import BRANCH_COEFFICIENTS, MAX_SLOPE, WheelTable
 
 esym = exu.symbolic
 
@@ -56,93 +60,109 @@ class WheelContactSettings:
     damping: float = 0.0
 
 
+#: the segment coefficients the compiled law reads (named variables, set when a wheel changes segment)
+LAW_COEFFICIENTS = ("h0", "h1", "h2", "h3", "p0", "p1", "k11", "k22")
+#: each contact point's explicit state from the step start (named variables, set every step)
+EXPLICIT = ("active", "cos", "sin", "kv", "creep", "spin")
+#: a contact point is evaluated in the step while its gap at the step start is below
+#: GATE_GAP + GATE_STEPS · h · (its closing rate) [m]: it cannot close a wider gap within the step
+GATE_GAP, GATE_STEPS = 1e-4, 4.0
+
+
 class ProfileWheelLaw:
     """The compiled contact law of one wheel (side σ = +1 left, −1 right) of a wheelset on the table
     ``table``: one contact point per branch of the table (tread, flange root, flank: multi-point
     contact), each with its own normal and creep force; ``user_function`` is what
     :class:`trainmbs.contact.RailContact` takes. ``shared`` holds the wheelset's named variables
-    ψ, ψ̇, ρ̄ (the two wheels of a wheelset share them)."""
+    ψ, ρ̄ and the forward speed's V·sgn and 1/|V| (the two wheels of a wheelset share them).
 
-    def __init__(self, mbs: exu.MainSystem, table: WheelTable, side: int, shared: dict, profile,
-                 direction: int, clock, settings: WheelContactSettings = WheelContactSettings()) -> None:
+    The law is written as vector expressions so that each contact point's normal force, creep
+    vector and saturation are evaluated once per call (a compiled expression is a tree without
+    shared subexpressions, but a scalar times a vector is evaluated once)."""
+
+    def __init__(self, mbs: exu.MainSystem, table: WheelTable, side: int, shared: dict, direction: int,
+                 clock, settings: WheelContactSettings = WheelContactSettings()) -> None:
         n = id(self)
         self.table, self.sigma, self.direction = table, 1.0 if side == 0 else -1.0, direction
         branches = range(table.n_branches)
-        self.names = ["yk"] + [f"{k}_{b}" for b in branches for k in BRANCH_COEFFICIENTS]
-        self.var = {k: esym.Real(f"{k}_{n}", 0.0) for k in self.names}
-        self.m0 = [esym.Real(f"m0{b}_{n}", 0.0) for b in branches]
-        self.cos = [esym.Real(f"cos{b}_{n}", 1.0) for b in branches]
-        self.sin = [esym.Real(f"sin{b}_{n}", 0.0) for b in branches]
-        self.kv = [esym.Real(f"kv{b}_{n}", 0.0) for b in branches]
-        self.creep = [esym.Real(f"creep{b}_{n}", 0.0) for b in branches]
+        self.yk = esym.Real(f"yk_{n}", 0.0)
+        self.coef = [{k: esym.Real(f"{k}{b}_{n}", 0.0) for k in LAW_COEFFICIENTS} for b in branches]
+        self.state = [{k: esym.Real(f"{k}{b}_{n}", 1.0 if k == "cos" else 0.0) for k in EXPLICIT} for b in branches]
         self.conv_y, self.conv_z = esym.Real(f"wcy_{n}", 0.0), esym.Real(f"wcz_{n}", 0.0)
-        sg, r0, mu = self.sigma, table.radius, settings.friction
+        sg, mu, cz = self.sigma, settings.friction, settings.damping
         step = float(table.y[1] - table.y[0])
-        conv_y, conv_z, cz = self.conv_y, self.conv_z, settings.damping
+        conv_y, conv_z = self.conv_y, self.conv_z
         one = clock if clock is not None else esym.Real(1.0)
-        var, psi, psid, rho_mean = self.var, shared["psi"], shared["psid"], shared["rho_mean"]
+        psi, rho_mean, vs, inv_v = (shared[k] for k in ("psi", "rho_mean", "vs", "inv_v"))
         zero = esym.Real(0.0)
 
-        def contact_point(b, tt, displacement, velocity, vabs, vs):
-            """Forces on the wheel (x, y, z) [N] of contact branch b, zero without penetration."""
-            v = {k: var[f"{k}_{b}"] for k in BRANCH_COEFFICIENTS}
+        def contact_point(b, tt, displacement, velocity):
+            """Force on the wheel (x, y, z) [N] of contact branch b (a vector expression)."""
+            v, st = self.coef[b], self.state[b]
+            active = st["active"] > 0.5
+
+            def gated(x):
+                return esym.IfThenElse(active, x, zero)
+
             # the cubic's curvature terms only within the segment [0, Δ] (linear beyond: a Newton
             # iterate far outside would otherwise meet the cubic of a kinked segment, e.g. where a
             # branch leaves the rail head)
             tc = esym.min(esym.max(tt, zero), esym.Real(step))
             dz = v["h0"] + tt * v["h1"] + tc * tc * (v["h2"] + tc * v["h3"]) - displacement[2]
-            hp = v["h1"] + tc * (2.0 * v["h2"] + 3.0 * tc * v["h3"])
+            hp = gated(v["h1"] + tc * (2.0 * v["h2"] + 3.0 * tc * v["h3"]))
             # contact angle and Hertz stiffness from the step start (they vary slowly along a branch;
             # the lateral force −σ·Q·h′ takes the slope of the step): c, s = cos δ, sin δ, kv = C cos^2.5 δ
-            c, sn, kv = self.cos[b], self.sin[b], self.kv[b]
-            fv = kv * dz ** 1.5
+            c, sn = st["cos"], st["sin"]
+            pen = esym.max(dz, zero)
+            fv = st["kv"] * pen ** 1.5
             if cz > 0:
                 # damping of the penetration rate (along the contact normal: a flange contact is
                 # damped laterally too), ramped in over the first 10 µm of penetration: no force jump
                 # when a contact point touches (a jump stalls Newton at every two-point contact)
                 rate = sg * hp * (velocity[1] - conv_y) - (velocity[2] - conv_z)
-                fv = fv + cz * esym.min(dz * 1e5, esym.Real(1.0)) * rate
-                normal = esym.max(fv, zero) / c
-            else:
-                normal = fv / c
-            xi_x = (velocity[0] - vs * (1.0 + v["p0"] + v["p1"] * tt - rho_mean)) / vabs
-            xi_y = (velocity[1] - conv_y - vs * psi) / (vabs * c)
-            spin = psid * c / vabs - (sg * direction / r0) * sn
-            # Kalker coefficients f = k·N^(2/3) of the step's normal force N (the spin term's N^(1/3)
-            # from the step start, self.m0[b]); Shen–Hedrick–Elkins with the creepages' magnitude from
-            # the step start, self.creep[b] = |f·ξ|/N^(2/3) [N^(1/3)]: β = creep/(μ N^(1/3)) and
-            # ε·N^(2/3) = min((1 − b/3 + b²/27)·N^(2/3) with b = min(β, 3), μN/creep) (= N^(2/3)/β)
-            m0, m = self.m0[b], normal ** (1.0 / 3.0)
-            low = esym.min(self.creep[b] / (mu * m + esym.Real(1e-9)), esym.Real(3.0))
-            scale = -one * esym.min((1.0 + low * (low / 27.0 - 1.0 / 3.0)) * m * m,
-                                    mu * normal / (self.creep[b] + esym.Real(1e-12)))
-            # with the creepage magnitude from the step start, a creepage that jumps within the step
-            # would get the unsaturated force: each component is also bounded by μN of the step
-            bound = mu * normal
-            fx = esym.max(esym.min(scale * v["k11"] * xi_x, bound), -bound)
-            fy = esym.max(esym.min(scale * (v["k22"] * xi_y + direction * v["k23"] * m0 * spin), bound), -bound)
-            gate = dz > 0.0
-            return (esym.IfThenElse(gate, fx, zero),
-                    esym.IfThenElse(gate, -sg * fv * hp + fy * c, zero),
-                    esym.IfThenElse(gate, fv + sg * fy * sn, zero))
+                fv = esym.max(fv + cz * esym.min(pen * 1e5, esym.Real(1.0)) * rate, zero)
+            fv = gated(fv)
+            normal = fv / c
+            # creepage vector times the Kalker coefficients per N^(2/3): (k11 ξx, k22 ξy + k23 N0^(1/3) φ)
+            # with the spin φ and N0 from the step start (st["spin"] = k23 N0^(1/3) φ·sgn)
+            xi_x = (velocity[0] - vs * (1.0 + v["p0"] + v["p1"] * tt - rho_mean)) * inv_v
+            xi_y = (velocity[1] - conv_y - vs * psi) * inv_v / c
+            w = esym.Vector([gated(v["k11"] * xi_x), gated(v["k22"] * xi_y + st["spin"])])
+            # Shen–Hedrick–Elkins: ε·N^(2/3) with β = creep0/(μ m), m = N^(1/3), creep0 = |w| from the
+            # step start: (1 − β/3 + β²/27)·m² = (m − creep0/(6μ))² + creep0²/(108μ²) below β = 3,
+            # μN/creep0 beyond (the smaller of the two); the force never exceeds μN of the step:
+            # μN/|w| when the step's creepage is larger than the step start's
+            m, creep0 = normal ** (1.0 / 3.0), st["creep"]
+            scale = one * esym.min((m - creep0 / (6.0 * mu)) ** 2.0 + creep0 * creep0 / (108.0 * mu * mu),
+                                   mu * normal / (esym.max(w.NormL2(), st["creep"]) + esym.Real(1e-12)))
+            plane = esym.Matrix([[1.0, 0.0], [0.0, c], [0.0, sg * sn]])
+            return fv * esym.Vector([zero, -sg * hp, esym.Real(1.0)]) - scale * (plane * w)
 
         def uf(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
-            tt = sg * displacement[1] - var["yk"]
-            _, speed = symbolic_travel(profile, t * one)
-            vabs = esym.max(esym.abs(speed), esym.Real(0.1))
-            vs = direction * vabs
-            f = [contact_point(b, tt, displacement, velocity, vabs, vs) for b in branches]
+            tt = sg * displacement[1] - self.yk
+            f = [contact_point(b, tt, displacement, velocity) for b in branches]
             # spring convention: the connector applies −(returned vector) to the wheel
-            return [-sum((fb[k] for fb in f[1:]), f[0][k]) for k in range(3)]
+            total = f[0]
+            for fb in f[1:]:
+                total = total + fb
+            return -1.0 * total
 
         self.user_function = (CreateSymbolicUserFunction(mbs, uf, "springForceUserFunction",
                                                          itemTypeName="ObjectConnectorCartesianSpringDamper"),
                               self.conv_y, self.conv_z)
 
-    def set_segment(self, k: int) -> None:
-        """Load the table coefficients of grid segment k."""
-        for name, val in zip(self.names, self.table.coefficients[k]):
-            self.var[name].SetValue(float(val))
+    def set_coefficients(self, row: np.ndarray, branches) -> None:
+        """Load segment y_k and the law's coefficients of ``branches`` from ``row`` (a row of
+        :attr:`WheelTable.coefficients`)."""
+        self.yk.SetValue(float(row[0]))
+        for b in branches:
+            values = row[1 + b * len(BRANCH_COEFFICIENTS):1 + (b + 1) * len(BRANCH_COEFFICIENTS)]
+            for k in LAW_COEFFICIENTS:
+                self.coef[b][k].SetValue(float(values[_COLUMN[k]]))
+
+
+_COLUMN = {k: BRANCH_COEFFICIENTS.index(k) for k in LAW_COEFFICIENTS}
+_MAX_DELTA = float(np.arctan(MAX_SLOPE))
 
 
 class ProfileContacts:
@@ -151,9 +171,10 @@ class ProfileContacts:
     ``add_wheelset`` creates the two wheel laws of a wheelset (Euler-parameter node ``node``) for
     the wheel markers ``markers`` (left, right); after the :class:`trainmbs.contact.RailContact` of
     each wheel exists, ``attach`` binds it. ``update(mbs, t)`` reads every wheel's and rail point's
-    position and velocity (marker outputs), and sets ψ, ψ̇, ρ̄, the table segments and the
-    saturation factors; ``y`` and ``gap`` hold each wheel's lateral position relative to its rail [m]
-    and its gap above the rail (negative = compression) [m] at the last update."""
+    position and velocity (marker outputs), and sets ψ, ρ̄, the speed, the table segments, which
+    contact points the step evaluates and their explicit state; ``y`` and ``gap`` hold each wheel's
+    lateral position relative to its rail [m] and its gap above the rail (negative = compression)
+    [m] at the last update."""
 
     def __init__(self, table: WheelTable, settings: WheelContactSettings = WheelContactSettings()) -> None:
         self.table, self.settings = table, settings
@@ -165,28 +186,40 @@ class ProfileContacts:
         # per wheel, fixed at build time: side σ, direction, wheelset
         self._sigma, self._direction, self._wheelset = np.zeros(0), np.zeros((0, 1)), np.zeros(0, int)
         self.segments = np.zeros(0, int)          # each wheel's current table segment
-        # per wheel and branch: N0^(1/3), |f·ξ|/N0^(2/3), cos δ, sin δ, C cos^2.5 δ
-        self._explicit = np.zeros((0, table.n_branches, 5))
+        self.active = np.zeros((0, table.n_branches), bool)   # contact points evaluated in the step
+        self.missed = 0           # contact points found in penetration when they entered the step
+        # per wheelset: Euler-parameter coordinate indices and reference values (at the first update),
+        # direction, the shared values last set; the trains' speed profiles
+        self._ep, self._ref = None, np.zeros((0, 4))
+        self._ws_direction, self._shared = np.zeros(0), np.zeros((0, 4))
+        self._profiles: list = []
+        self._explicit = np.zeros((0, table.n_branches, len(EXPLICIT)))
 
     def add_wheelset(self, mbs: exu.MainSystem, node: int, markers: tuple[int, int], profile, direction: int,
                      clock) -> tuple[ProfileWheelLaw, ProfileWheelLaw]:
         n = len(self.wheelsets)
-        shared = {k: esym.Real(f"{k}_{id(self)}_{n}", 0.0) for k in ("psi", "psid", "rho_mean")}
+        shared = {k: esym.Real(f"{k}_{id(self)}_{n}", 0.0) for k in ("psi", "rho_mean", "vs", "inv_v")}
         ref = np.asarray(mbs.GetNode(node)["referenceCoordinates"], float)[3:7]
-        self.wheelsets.append(dict(node=node, ref=ref, shared=shared, index=-1, profile=profile))
-        laws = tuple(ProfileWheelLaw(mbs, self.table, side, shared, profile, direction, clock, self.settings)
+        self.wheelsets.append(dict(node=node, ref=ref, shared=shared, profile=profile))
+        self._ep = None
+        self._ws_direction = np.append(self._ws_direction, float(direction))
+        self._shared = np.vstack([self._shared, np.full(4, np.nan)])
+        if all(p is not profile for p in self._profiles):
+            self._profiles.append(profile)
+        laws = tuple(ProfileWheelLaw(mbs, self.table, side, shared, direction, clock, self.settings)
                      for side in (0, 1))
         centre = int(self.table.segments(np.array([0.0]))[0])
         for law, marker in zip(laws, markers):
-            law.set_segment(centre)
+            law.set_coefficients(self.table.coefficients[centre], range(self.table.n_branches))
             self.wheels.append((law, marker, None))
-        nw = len(self.wheels)
+        nw, nb = len(self.wheels), self.table.n_branches
         self.y, self.gap = np.zeros(nw), np.zeros(nw)
         self._sigma = np.array([w.sigma for w, _, _ in self.wheels])
         self._direction = np.array([[w.direction] for w, _, _ in self.wheels], float)
         self._wheelset = np.repeat(np.arange(len(self.wheelsets)), 2)
         self.segments = np.append(self.segments, [centre, centre])
-        self._explicit = np.zeros((nw, self.table.n_branches, 5))
+        self.active = np.zeros((nw, nb), bool)
+        self._explicit = np.zeros((nw, nb, len(EXPLICIT)))
         return laws
 
     def attach(self, law: ProfileWheelLaw, rail_contact) -> None:
@@ -197,17 +230,15 @@ class ProfileContacts:
 
     def update(self, mbs: exu.MainSystem, t: float) -> None:
         pos_t, vel_t = exu.OutputVariableType.Position, exu.OutputVariableType.Velocity
-        nw = len(self.wheels)
-        rel = np.empty((nw, 3))
-        vrel = np.empty((nw, 3))
-        for i, (law, marker, rc) in enumerate(self.wheels):
-            rm = rc.point.bridge_marker if rc.on_bridge else rc.ground_marker
-            rel[i] = np.asarray(mbs.GetMarkerOutput(marker, pos_t)) - mbs.GetMarkerOutput(rm, pos_t)
-            vrel[i] = np.asarray(mbs.GetMarkerOutput(marker, vel_t)) - mbs.GetMarkerOutput(rm, vel_t)
-            rel[i, 1] -= rc.ry
-            rel[i, 2] -= rc.offset_z + rc.r
-            vrel[i, 1] -= rc._conv[0]
-            vrel[i, 2] -= rc._conv[1]
+        out = mbs.GetMarkerOutput
+        rails = [w[2] for w in self.wheels]
+        wheel_markers = [w[1] for w in self.wheels]
+        rail_markers = [rc.point.bridge_marker if rc.on_bridge else rc.ground_marker for rc in rails]
+        rel = np.array([out(m, pos_t) for m in wheel_markers]) - np.array([out(m, pos_t) for m in rail_markers])
+        vrel = np.array([out(m, vel_t) for m in wheel_markers]) - np.array([out(m, vel_t) for m in rail_markers])
+        # relative to the (irregular) rail: lateral and vertical rail offsets and rates
+        rel[:, 1:] -= np.array([(rc.ry, rc.offset_z + rc.r) for rc in rails])
+        vrel[:, 1:] -= np.array([rc._conv for rc in rails])
         q = np.asarray(mbs.systemData.GetODE2Coordinates())
         qd = np.asarray(mbs.systemData.GetODE2Coordinates_t())
         tab, sigma, direction, per = self.table, self._sigma, self._direction, self._wheelset
@@ -216,43 +247,59 @@ class ProfileContacts:
         h = min(max(t - self._t_last, 0.0), 0.01)            # the step (from the last update)
         self._t_last = t
         seg = tab.segments(u + 0.5 * h * sigma * vrel[:, 1])
-        for i in np.nonzero(seg != self.segments)[0]:
-            self.wheels[i][0].set_segment(int(seg[i]))
-        self.segments = seg
         v = tab.branch_values(u, seg)                          # (wheel, branch)
-        pen = np.maximum(v["height"] - rel[:, 2:3], 0.0)
-        cos, sin = np.cos(v["delta"]), np.sin(v["delta"])
-        normal = v["C"] * cos ** 1.5 * pen ** 1.5
+        gap = rel[:, 2:3] - v["height"]
+        # contact points that can touch within the step (closing rate = −d gap/dt)
+        closing = np.abs(v["slope"] * (sigma * vrel[:, 1])[:, None] - vrel[:, 2:3])
+        active = gap < GATE_GAP + GATE_STEPS * max(h, 1e-3) * closing
+        # a contact point entering the step already in penetration was missed by the gate
+        if h > 0:
+            self.missed += int(np.count_nonzero(active & ~self.active & (gap < 0)))
+        # coefficients of the new segment, or of a contact point coming into the step
+        moved = seg != self.segments
+        for i in np.nonzero(moved | np.any(active & ~self.active, axis=1))[0]:
+            self.wheels[i][0].set_coefficients(tab.coefficients[seg[i]], np.nonzero(active[i])[0])
+        self.segments, self.active = seg, active
+        pen = np.maximum(-gap, 0.0)
+        # (a wheel beyond the table's ends, e.g. derailing, gets its end values continued linearly:
+        # held within the table's range of contact angles and to non-negative stiffnesses)
+        delta = np.clip(v["delta"], -_MAX_DELTA, _MAX_DELTA)
+        cos, sin, stiff = np.cos(delta), np.sin(delta), np.maximum(v["C"], 0.0)
+        normal = stiff * cos ** 1.5 * pen ** 1.5
         f11 = v["k11"] * normal ** (2.0 / 3.0)
         self.y, self.gap = rel[:, 1], rel[:, 2] - v["height"].max(axis=1)
-        state = np.empty((len(self.wheelsets), 4))           # ψ, ψ̇, ρ̄, speed per wheelset
-        for k, ws in enumerate(self.wheelsets):
-            i = ws["index"]
-            if i < 0:
-                i = ws["index"] = int(mbs.GetNodeODE2Index(ws["node"]))
-            e0, e1, e2, e3 = ws["ref"] + q[i + 3:i + 7]
-            d0, d1, d2, d3 = qd[i + 3:i + 7]
-            w = slice(2 * k, 2 * k + 2)
-            den = f11[w].sum()
-            state[k] = (np.arctan2(2 * (e0 * e3 + e1 * e2), 1 - 2 * (e2 * e2 + e3 * e3)),
-                        2 * (-e3 * d0 - e2 * d1 + e1 * d2 + e0 * d3),
-                        (f11[w] * v["rho"][w]).sum() / den if den > 0 else 0.0,
-                        ws["profile"].velocity(t))
-            for name, value in zip(("psi", "psid", "rho_mean"), state[k]):
-                ws["shared"][name].SetValue(float(value))
-        psi, psid, rho_mean, speed = (state[per, j:j + 1] for j in range(4))
-        vabs = np.maximum(np.abs(speed), 0.1)
-        vs = direction * vabs
-        xi_x = (vrel[:, 0:1] - vs * (1.0 + v["rho"] - rho_mean)) / vabs
-        xi_y = (vrel[:, 1:2] - vs * psi) / (vabs * cos)
-        spin = psid * cos / vabs - (sigma[:, None] * direction / tab.radius) * sin
-        m0 = normal ** (1.0 / 3.0)
-        creep = np.hypot(v["k11"] * xi_x, v["k22"] * xi_y + direction * v["k23"] * m0 * spin)
-        new = np.stack([m0, creep, cos, sin, v["C"] * cos ** 2.5], axis=-1)
-        changed = np.abs(new - self._explicit) > 1e-6 * (np.abs(new) + 1e-3)
+        # per wheelset: yaw ψ and rate ψ̇ from the Euler parameters, free-rolling ρ̄ (Σ f11·ξx = 0),
+        # the forward speed's V·sgn and 1/|V|
+        if self._ep is None:
+            self._ep = np.array([int(mbs.GetNodeODE2Index(ws["node"])) for ws in self.wheelsets])[:, None] + np.arange(3, 7)
+            self._ref = np.array([ws["ref"] for ws in self.wheelsets])
+        e0, e1, e2, e3 = (self._ref + q[self._ep]).T
+        d0, d1, d2, d3 = qd[self._ep].T
+        den = f11.reshape(-1, 2 * f11.shape[1]).sum(axis=1)
+        speed = {id(p): abs(float(p.velocity(t))) for p in self._profiles}
+        vabs = np.maximum([speed[id(ws["profile"])] for ws in self.wheelsets], 0.1)
+        state = np.stack([np.arctan2(2 * (e0 * e3 + e1 * e2), 1 - 2 * (e2 * e2 + e3 * e3)),
+                          2 * (-e3 * d0 - e2 * d1 + e1 * d2 + e0 * d3),
+                          (f11 * v["rho"]).reshape(len(den), -1).sum(axis=1) / np.where(den > 0, den, 1.0),
+                          self._ws_direction * vabs, 1.0 / vabs], axis=1)
+        shared = state[:, [0, 2, 3, 4]]
+        for k, j in zip(*np.nonzero(shared != self._shared)):
+            self.wheelsets[k]["shared"][("psi", "rho_mean", "vs", "inv_v")[j]].SetValue(float(shared[k, j]))
+        self._shared = shared
+        psi, psid, rho_mean, vs, inv_v = (state[per, j:j + 1] for j in range(5))
+        xi_x = (vrel[:, 0:1] - vs * (1.0 + v["rho"] - rho_mean)) * inv_v
+        xi_y = (vrel[:, 1:2] - vs * psi) * inv_v / cos
+        spin = direction * v["k23"] * normal ** (1.0 / 3.0) * (psid * cos * inv_v
+                                                              - (sigma[:, None] * direction / tab.radius) * sin)
+        creep = np.hypot(v["k11"] * xi_x, v["k22"] * xi_y + spin)
+        new = np.stack([active.astype(float), cos, sin, stiff * cos ** 2.5, creep, spin], axis=-1)
+        # the points not evaluated in the step keep their old values (only the gate changes)
+        # (changes below 1e-4 of the value, or 1e-6 of the largest of its kind, are skipped)
+        scale = np.abs(new).max(axis=(0, 1))
+        changed = (np.abs(new - self._explicit) > 1e-4 * np.abs(new) + 1e-6 * scale) & active[..., None]
+        changed[..., 0] = new[..., 0] != self._explicit[..., 0]
         for i, k, j in zip(*np.nonzero(changed)):
-            law = self.wheels[i][0]
-            (law.m0, law.creep, law.cos, law.sin, law.kv)[j][k].SetValue(float(new[i, k, j]))
+            self.wheels[i][0].state[k][EXPLICIT[j]].SetValue(float(new[i, k, j]))
         self._explicit = np.where(changed, new, self._explicit)
 
     def derailed(self) -> int | None:
