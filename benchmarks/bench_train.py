@@ -23,9 +23,11 @@ from trainmbs.simulation import simulate  # noqa: E402
 
 
 def run(sc, n_cars: int | None = None, n_modes: int | None = None, seconds: float | None = None,
-        lateral: str | None = None) -> dict:
+        lateral: str | None = None, rigid: bool = False) -> dict:
+    """One run of the default scenario's train; ``rigid``: on rigid track instead of the viaduct
+    (the same train and time: the deck coupling's share of the cost)."""
     bridge = sc.bridge if n_modes is None else dataclasses.replace(sc.bridge, modes=ModeSelection(count=n_modes))
-    basis = build_basis(bridge)
+    basis = None if rigid else build_basis(bridge)
     trains = sc.make_trains()
     if n_cars is not None:
         trains = [dataclasses.replace(trains[0], cars=trains[0].cars[:n_cars])]
@@ -36,7 +38,7 @@ def run(sc, n_cars: int | None = None, n_modes: int | None = None, seconds: floa
     tr = trains[0]
     end = seconds or (bridge.length - tr.axle_positions().min()) / tr.profile.speed + sc.run.tail
     raw = simulate(model, end, sc.solver)
-    return {"cars": len(tr.cars), "modes": basis.n_modes, "simulated_s": round(end, 3), "steps": raw.steps,
+    return {"cars": len(tr.cars), "modes": 0 if basis is None else basis.n_modes, "simulated_s": round(end, 3), "steps": raw.steps,
             "wall_s": round(raw.wall_seconds, 2), "ms_per_step": round(1e3 * raw.wall_seconds / raw.steps, 3),
             "rtf": round(end / raw.wall_seconds, 3), "setup_s": round(t_setup, 3), "status": raw.status,
             "lateral": lateral or sc.run.lateral}
@@ -54,6 +56,9 @@ def main() -> None:
     print("\nlateral wheel–rail model (default scenario, 2 s each, one run):")
     for lateral in ("guidance", "creep", "profile"):
         print(run(sc, seconds=secs or 2.0, lateral=lateral))
+    print("the same train on rigid track (no deck):")
+    for lateral in ("guidance", "profile"):
+        print(run(sc, seconds=secs or 2.0, lateral=lateral, rigid=True))
     if args.lateral:
         return
     print("\ndefault scenario:")
