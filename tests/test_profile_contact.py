@@ -15,7 +15,7 @@ damping; the reference without it does not decay). Tolerance 3 % of the initial 
 contact damping that stops the rig's bounce the error is 0.35 % at 0.5 m/s, 0.7 % at 1 m/s, 3.5 % at
 2 m/s), the wheel-load changes of the undamped rig's vertical and roll motion (±10 % of W as the
 contact passes the tread's two-point zone; +1.3 %) and the one-step lag of the yaw angle in the
-lateral creepage and of the creepage magnitude in the saturation; measured 2.1 % at the test's 1 m/s, 2 ms steps."""
+lateral creepage and of the creepage magnitude in the saturation; measured 1.9 % at the test's 1 m/s, 2 ms steps."""
 import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
@@ -208,3 +208,38 @@ def test_profile_contact_forces_reach_the_deck_where_the_wheels_are():
     assert np.all(err < 0.03), err
     lateral = int(np.argmax(np.abs(basis.shapes[1::3]).max(axis=0)))
     assert superpose(modal_force - lateral_force)[lateral] > 0.5
+
+
+def test_vertical_irregularity_gives_the_guidance_models_wheel_loads():
+    """Vertical irregularities only (FRA class 6, 5–150 m) under an ICE3 trailer at 300 km/h on rigid
+    track: the wheelsets stay centred, so the full contact's wheel loads must be the guidance model's
+    (an independent vertical contact: one Hertz law per wheel, no lateral dynamics). The rail rises and
+    falls by up to ~0.1 mm per step here, so this also checks that the per-step state and the gate of
+    the contact points are taken under the rail offsets the state was solved with (with the coming
+    step's offsets a loaded tread point was gated off: loads 0–190 kN against 53–88 kN). Tolerance 10 %
+    of the dynamic load amplitude at any time and 4 % in RMS: the two models' normal stiffnesses differ
+    (two tread points with their own Hertz constants against one G), which shifts the unsprung mass
+    on its contact a little (measured 4.7 % and 1.6 %)."""
+    from irregularities import IrregularityConfig
+    from trainmbs.assembly import build_model, static_equilibrium
+    from trainmbs.consist import Train
+    from trainmbs.simulation import SolverSettings, simulate
+    from trainmbs.track import IrregularityHook, track_profiles
+    from trainmbs.vehicle_types import load_vehicle
+    cfg = IrregularityConfig(kind="spectrum", spectrum="fra", track_class=6, seed=3, band=(5.0, 150.0),
+                             components=("vertical",))
+    train = Train("t", (load_vehicle("ICE3-TRAILER"),), 0, 1, 0.0, SpeedProfile(speed=300 / 3.6))
+    loads = {}
+    for lateral in ("guidance", "profile"):
+        model = build_model([train], None, irregularity=IrregularityHook(track_profiles(cfg, [train], 1.5)),
+                            lateral=lateral)
+        static_equilibrium(model)
+        raw = simulate(model, 1.5, SolverSettings())
+        assert raw.status == "completed"
+        loads[lateral] = raw.Q
+    g, p = loads["guidance"], loads["profile"]
+    dynamic = g - g[0]
+    assert np.abs(dynamic).max() > 10e3                      # the irregularity does load the wheels
+    assert np.abs(p - g).max() < 0.10 * np.abs(dynamic).max()
+    assert np.sqrt(np.mean((p - g) ** 2)) < 0.04 * np.sqrt(np.mean(dynamic ** 2))
+    assert model.profile.missed == 0

@@ -188,6 +188,7 @@ class ProfileContacts:
         self.segments = np.zeros(0, int)          # each wheel's current table segment
         self.active = np.zeros((0, table.n_branches), bool)   # contact points evaluated in the step
         self.missed = 0           # contact points found in penetration when they entered the step
+        self._applied = np.zeros((0, 4))   # per wheel: rail offsets (y, z) and rates at the last update
         # per wheelset: Euler-parameter coordinate indices and reference values (at the first update),
         # direction, the shared values last set; the trains' speed profiles
         self._ep, self._ref = None, np.zeros((0, 4))
@@ -236,9 +237,15 @@ class ProfileContacts:
         rail_markers = [rc.point.bridge_marker if rc.on_bridge else rc.ground_marker for rc in rails]
         rel = np.array([out(m, pos_t) for m in wheel_markers]) - np.array([out(m, pos_t) for m in rail_markers])
         vrel = np.array([out(m, vel_t) for m in wheel_markers]) - np.array([out(m, vel_t) for m in rail_markers])
-        # relative to the (irregular) rail: lateral and vertical rail offsets and rates
-        rel[:, 1:] -= np.array([(rc.ry, rc.offset_z + rc.r) for rc in rails])
-        vrel[:, 1:] -= np.array([rc._conv for rc in rails])
+        # relative to the (irregular) rail: the rail offsets and rates under which this state was
+        # solved (those of the last update: the contact points have already moved on to the coming
+        # step's, which differ by the irregularity over one step, ~0.1 mm at 300 km/h)
+        applied = np.array([(rc.ry, rc.offset_z + rc.r, *rc._conv) for rc in rails])
+        if len(self._applied) != len(applied):
+            self._applied = applied
+        rel[:, 1:] -= self._applied[:, :2]
+        vrel[:, 1:] -= self._applied[:, 2:]
+        self._applied = applied
         q = np.asarray(mbs.systemData.GetODE2Coordinates())
         qd = np.asarray(mbs.systemData.GetODE2Coordinates_t())
         tab, sigma, direction, per = self.table, self._sigma, self._direction, self._wheelset
