@@ -176,7 +176,40 @@ def test_creep_mode_reports_wheel_rail_lateral_displacement(tmp_path, lateral):
                                 "run": {"lateral": lateral, "duration": 1.5}, "output": {"recording": False}})
     s = run_trains(sc, tmp_path / "o")
     # a 3 mm, 30 m lateral sinusoid: the creep-guided wheelsets follow the rails with a small
-    # relative lateral displacement (well inside the 4.5 mm flange clearance)
+    # relative lateral displacement, well inside the flange clearance (4.5 mm linear, 5.2 mm S1002;
+    # measured 1.0 mm linear, 1.5 mm with the profile contact — the stiff primary yaw of a high-speed bogie
+    # follows the rail less kinematically)
     lat = s["wheel_rail_lateral_displacement"]
     assert lat["flange_clearance_m"] == pytest.approx(0.0045, abs=1e-3)
-    assert 1e-5 < lat["max_m"] < 1.5e-3 and lat["flange_contact"] is False
+    assert 1e-5 < lat["max_m"] < 0.4 * lat["flange_clearance_m"] and lat["flange_contact"] is False
+
+
+def _kick_growth(kmh: float) -> float:
+    """An ICE3 trailer with the linear creep contact on smooth rigid track at ``kmh``: a 0.05 m/s
+    lateral kick of its first wheelset; the wheelset's largest lateral displacement in the last third
+    of 3 s over that in the first third."""
+    from trainmbs.assembly import build_model, static_equilibrium
+    from trainmbs.consist import Train
+    from trainmbs.simulation import SolverSettings, simulate
+    from trainmbs.vehicle_types import load_vehicle
+    v = load_vehicle("ICE3-TRAILER")
+    model = build_model([Train("t", (v,), 0, 1, 0.0, SpeedProfile(speed=kmh / 3.6))], None, lateral="creep")
+    static_equilibrium(model)
+    ws = [b for b in model.bodies if "/ws" in b.name][0]
+    vel = list(model.mbs.GetNode(ws.node)["initialVelocities"])
+    vel[1] = 0.05
+    model.mbs.SetNodeParameter(ws.node, "initialVelocities", vel)
+    raw = simulate(model, 3.0, SolverSettings())
+    y = np.abs(raw.extra["wheelset_lateral"][:, 0])
+    n = len(y) // 3
+    return float(y[-n:].max() / y[:n].max())
+
+
+def test_built_in_cars_run_stable_at_their_design_speed():
+    """The built-in ICE3 cars do not hunt at the default scenario's 300 km/h nor at 350 km/h (EN 14363
+    asks for stability up to 1.1 × the permitted speed): a lateral kick of a wheelset decays (to < 10 %
+    within 3 s); at 400 km/h it grows — the linear critical speed lies between, where a high-speed
+    bogie's should (primary longitudinal stiffness from the hunting study cited in ice3.toml)."""
+    assert _kick_growth(300.0) < 0.1
+    assert _kick_growth(350.0) < 0.1
+    assert _kick_growth(400.0) > 1.0
