@@ -189,6 +189,7 @@ class ProfileContacts:
         self.active = np.zeros((0, table.n_branches), bool)   # contact points evaluated in the step
         self.missed = 0           # contact points found in penetration when they entered the step
         self._applied = np.zeros((0, 4))   # per wheel: rail offsets (y, z) and rates at the last update
+        self._still, self._still_pos = None, np.zeros((0, 3))   # per wheel: approach rail point at rest
         # per wheelset: Euler-parameter coordinate indices and reference values (at the first update),
         # direction, the shared values last set; the trains' speed profiles
         self._ep, self._ref = None, np.zeros((0, 4))
@@ -202,7 +203,7 @@ class ProfileContacts:
         shared = {k: esym.Real(f"{k}_{id(self)}_{n}", 0.0) for k in ("psi", "rho_mean", "vs", "inv_v")}
         ref = np.asarray(mbs.GetNode(node)["referenceCoordinates"], float)[3:7]
         self.wheelsets.append(dict(node=node, ref=ref, shared=shared, profile=profile))
-        self._ep = None
+        self._ep = self._still = None
         self._ws_direction = np.append(self._ws_direction, float(direction))
         self._shared = np.vstack([self._shared, np.full(4, np.nan)])
         if all(p is not profile for p in self._profiles):
@@ -234,9 +235,21 @@ class ProfileContacts:
         out = mbs.GetMarkerOutput
         rails = [w[2] for w in self.wheels]
         wheel_markers = [w[1] for w in self.wheels]
-        rail_markers = [rc.point.bridge_marker if rc.on_bridge else rc.ground_marker for rc in rails]
-        rel = np.array([out(m, pos_t) for m in wheel_markers]) - np.array([out(m, pos_t) for m in rail_markers])
-        vrel = np.array([out(m, vel_t) for m in wheel_markers]) - np.array([out(m, vel_t) for m in rail_markers])
+        if self._still is None:
+            # rail points on fixed ground (no earthquake drive): their position once, at rest
+            self._still = np.array([mbs.GetObject(mbs.GetMarker(rc.ground_marker)["bodyNumber"])["objectType"] == "Ground"
+                                    for rc in rails])
+            self._still_pos = np.array([out(rc.ground_marker, pos_t) for rc in rails])
+        rel = np.array([out(m, pos_t) for m in wheel_markers])
+        vrel = np.array([out(m, vel_t) for m in wheel_markers])
+        moving = [i for i, rc in enumerate(rails) if rc.on_bridge or not self._still[i]]
+        rail_pos, rail_vel = self._still_pos.copy(), np.zeros_like(rel)
+        if moving:
+            markers = [rails[i].point.bridge_marker if rails[i].on_bridge else rails[i].ground_marker for i in moving]
+            rail_pos[moving] = [out(m, pos_t) for m in markers]
+            rail_vel[moving] = [out(m, vel_t) for m in markers]
+        rel -= rail_pos
+        vrel -= rail_vel
         # relative to the (irregular) rail: the rail offsets and rates under which this state was
         # solved (those of the last update: the contact points have already moved on to the coming
         # step's, which differ by the irregularity over one step, ~0.1 mm at 300 km/h)
