@@ -67,6 +67,8 @@ EXPLICIT = ("active", "cos", "sin", "kv", "creep", "spin")
 #: a contact point is evaluated in the step while its gap at the step start is below
 #: GATE_GAP + GATE_STEPS · h · (its closing rate) [m]: it cannot close a wider gap within the step
 GATE_GAP, GATE_STEPS = 1e-4, 4.0
+_COLUMN = {k: BRANCH_COEFFICIENTS.index(k) for k in LAW_COEFFICIENTS}   # their columns in a table row
+_MAX_DELTA = float(np.arctan(MAX_SLOPE))     # the table's steepest contact angle [rad]
 
 
 class ProfileWheelLaw:
@@ -134,7 +136,7 @@ class ProfileWheelLaw:
             # μN/|w| when the step's creepage is larger than the step start's
             m, creep0 = normal ** (1.0 / 3.0), st["creep"]
             scale = one * esym.min((m - creep0 / (6.0 * mu)) ** 2.0 + creep0 * creep0 / (108.0 * mu * mu),
-                                   mu * normal / (esym.max(w.NormL2(), st["creep"]) + esym.Real(1e-12)))
+                                   mu * normal / (esym.max(w.NormL2(), creep0) + esym.Real(1e-12)))
             plane = esym.Matrix([[1.0, 0.0], [0.0, c], [0.0, sg * sn]])
             return fv * esym.Vector([zero, -sg * hp, esym.Real(1.0)]) - scale * (plane * w)
 
@@ -160,9 +162,6 @@ class ProfileWheelLaw:
             for k in LAW_COEFFICIENTS:
                 self.coef[b][k].SetValue(float(values[_COLUMN[k]]))
 
-
-_COLUMN = {k: BRANCH_COEFFICIENTS.index(k) for k in LAW_COEFFICIENTS}
-_MAX_DELTA = float(np.arctan(MAX_SLOPE))
 
 
 class ProfileContacts:
