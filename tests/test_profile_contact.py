@@ -243,3 +243,45 @@ def test_vertical_irregularity_gives_the_guidance_models_wheel_loads():
     assert np.abs(p - g).max() < 0.10 * np.abs(dynamic).max()
     assert np.sqrt(np.mean((p - g) ** 2)) < 0.04 * np.sqrt(np.mean(dynamic ** 2))
     assert model.profile.missed == 0
+
+
+def test_wheelset_dropped_on_the_rails_peaks_at_the_hertz_energy_balance():
+    """A wheelset dropped from 1 mm onto S1002/60E1 at y = 0 (rolling at 1 m/s): the peak wheel load
+    of the impact follows from the energy balance of each wheel's half mass m on its contact points
+    (the tread's two, 7.5 µm apart, each a Hertz spring F = kv·(x − g)^1.5 with kv = G^(−3/2) cos^2.5 δ
+    from the table columns): m g (h + x_max) = Σ ∫ F dx, F_max = Σ kv (x_max − g)^1.5. This checks the
+    law's normal force in a fast approach and that the per-step gate lets the tread points into the
+    step in time (none found already in penetration). Tolerance 1 %: time step 20 µs, about 90 steps
+    per half period of the impact (peak sampling < 0.1 %), no contact damping, the creep forces' vertical
+    parts (σ F_y sin δ) vanish at the centred, free-rolling wheelset."""
+    drop, tab = 1e-3, wheel_table()
+    rig = wheelset_rig(1.0, 0.0, 5e-8, wheel_table=tab)
+    mbs, node = rig.mbs, rig.body["nodeNumber"]
+    col = _wheel_state(tab, 0.0)
+    top = col["height"].max()
+    z_touch = R0 + top                                         # centre height at the first touch
+    q0 = list(mbs.GetNode(node)["initialCoordinates"])
+    q0[2] = z_touch + drop - mbs.GetNode(node)["referenceCoordinates"][2]
+    mbs.SetNodeParameter(node, "initialCoordinates", q0)
+    mbs.SetPreStepUserFunction(lambda mbs, t: (rig.update(), True)[1])
+    left = rig.wheels.wheels[0][2].ground_connector
+    force = mbs.AddSensor(eii.SensorObject(objectNumber=left, outputVariableType=exu.OutputVariableType.Force,
+                                           storeInternal=True))
+    mbs.Assemble()
+    rig.update()
+    s = rig_settings(0.022, 1100)
+    s.solution.sensors.writePeriod = 2e-5
+    exu.SolveDynamic(mbs, s)
+    peak = float(np.max(-mbs.GetSensorStoredData(force)[:, 3]))
+    kv = col["hertz_G"] ** -1.5 * np.cos(col["delta"]) ** 2.5
+    gap = top - col["height"]
+    m = W / GRAVITY                                       # half the wheelset: W is its weight share
+
+    def surplus(x):
+        work = np.sum(kv * np.clip(x - gap, 0.0, None) ** 2.5) / 2.5
+        return work - m * GRAVITY * (drop + x)
+
+    x_max = brentq(surplus, 1e-7, 2e-3)
+    expected = float(np.sum(kv * np.clip(x_max - gap, 0.0, None) ** 1.5))
+    assert abs(peak / expected - 1) < 0.01, (peak, expected)
+    assert rig.wheels.missed == 0
