@@ -23,6 +23,8 @@ from bridges.moving_contact import MovingRailPoint
 
 from .consist import Train
 from .contact import CompiledLaws, RailContact
+from .lateral import creep_parameters_from_profiles
+from .vehicle_types import GRAVITY
 from .vehicles import BodyInfo, CarBuilder, CarModel, ContactPoint, ForcePoint
 
 #: rail irregularity hook: (track, rail, s [m] array) -> (vertical r [m], dr/ds [-], lateral ry [m],
@@ -215,10 +217,10 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
     """Assemble bridge, approaches and trains (not yet at equilibrium; see :func:`static_equilibrium`).
 
     ``lateral``: "guidance" (wheels follow the rails laterally, no-lateral-slip), "creep" (linear
-    Kalker creep per wheelset with S1002/60E1 equivalent conicity and a flange stop,
-    ``trainmbs.lateral``) or "profile" (the same creep element with the nonlinear S1002/60E1
-    Δr(y) and gravitational/flange force F_g(y)); relative to the rigid track line — the deck's lateral motion does not
-    enter the creepages yet).
+    Kalker creep per wheelset with S1002/60E1 equivalent conicity and a flange stop, relative to
+    the track line, ``trainmbs.lateral``) or "profile" (the full S1002/60E1 contact per wheel in its
+    own contact plane, on the moving rail point of the deck or the approach,
+    ``trainmbs.wheel_contact``).
 
     ``ground_motion`` (a :class:`bridges.seismic.GroundDrive`): uniform earthquake input — the
     bridge frame and the approach track (a rigid track body carrying every approach and guidance
@@ -276,7 +278,7 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
         for ci, (car, xc) in enumerate(zip(built, centres)):
             cars.append(car)
             creep = lateral in ("creep", "profile") and car.vehicle.kind in ("car_2d", "car_3d")
-            params = _creep_parameters(car, lateral) if creep else None
+            params = creep_parameters_from_profiles(car.vehicle.total_mass * GRAVITY / 8) if creep else None
             wheel_laws = _wheel_laws(model, car, train) if lateral == "profile" and creep else None
             for k, cp in enumerate(car.contacts):
                 s0 = float(xc + cp.offset)
@@ -327,12 +329,6 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
         model._shape_y, model._shape_z = basis.shapes[1::3], basis.shapes[2::3]
     model.positions(0.0)
     return model
-
-
-def _creep_parameters(car: CarModel, lateral: str):
-    from .lateral import creep_parameters_from_profiles
-    from .vehicle_types import GRAVITY
-    return creep_parameters_from_profiles(car.vehicle.total_mass * GRAVITY / 8)
 
 
 def _wheel_laws(model: Model, car: CarModel, train: Train) -> list:
@@ -451,7 +447,7 @@ def _prepenetrate(model: Model) -> None:
     """Start the static solution near equilibrium: lower every body by the Hertz penetration of a
     weight-share wheel load plus the suspension deflections (Hertz stiffness is zero at zero
     penetration, which would make the first Newton step singular)."""
-    from .vehicle_types import GRAVITY, hertz_constant
+    from .vehicle_types import hertz_constant
     mbs = model.mbs
     q = np.array(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial))
     qdot = np.array(mbs.systemData.GetODE2Coordinates_t(configuration=exu.ConfigurationType.Initial))

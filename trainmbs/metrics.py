@@ -151,7 +151,7 @@ def analyse(model: Model, raw: RawHistories, simulated: float) -> tuple[dict[str
             data["wheelset_lateral"] = (("time", "wheelset"), lat,
                                         {"units": "m", "long_name": "wheelset lateral displacement relative to the track"})
         if raw.Y is not None:
-            data["Y"] = (("time", "contact"), raw.Y, {"units": "N", "long_name": "lateral wheel–rail force (guidance)"})
+            data["Y"] = (("time", "contact"), raw.Y, {"units": "N", "long_name": "lateral wheel–rail force, rail on the wheel towards +y positive"})
     if raw.car_acc.size and len(raw.t) > 1:
         fs = 1.0 / float(raw.t[1] - raw.t[0])
         from .comfort import evaluate_comfort

@@ -127,8 +127,9 @@ class RunSettings:
     """Run length: ``duration`` [s] (0 = until the last axle has left the bridge, plus ``tail``
     [s]); ``tread`` of the Hertz constant ("worn" or "conical", Zhai); wheelset ``spin``
     "kinematic" (default) or "dynamic"; ``lateral`` wheel–rail model "guidance" (no lateral slip,
-    default), "creep" (linear Kalker creep, S1002/60E1 conicity, flange stop) or "profile" (Kalker
-    creep with the nonlinear S1002/60E1 rolling-radius difference and gravitational/flange force)."""
+    default), "creep" (linear Kalker creep, S1002/60E1 conicity, flange stop) or "profile" (the full
+    S1002/60E1 wheel–rail contact per wheel: multi-point Hertz normal forces, Kalker creep with
+    spin and Shen–Hedrick–Elkins saturation, flange climb)."""
 
     duration: float = spec(0.0, unit="s", ge=0)
     tail: float = spec(0.5, unit="s", ge=0)

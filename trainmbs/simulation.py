@@ -65,8 +65,9 @@ class RawHistories:
     """Histories of one run at the output times ``t`` [s]: modal coordinates ``q`` and
     accelerations ``qdd`` (nt × n), contact normal forces ``Q`` [N] (nt × n_contacts, compression
     positive) and gaps [m] (positive = wheel above the rail), contact positions ``s`` [m], car-body
-    accelerations [m/s²] (nt × n_cars × 3), lateral guidance forces ``Y`` on the rails [N] (rail
-    towards +y on the wheel positive; stiffness part of the no-lateral-slip guidance). ``status`` is "completed" or "stopped" with ``cause``
+    accelerations [m/s²] (nt × n_cars × 3), lateral wheel–rail forces ``Y`` [N] (rail
+    on the wheel towards +y positive: the guidance spring, half the wheelset's creep force, or the
+    wheel's own contact force). ``status`` is "completed" or "stopped" with ``cause``
     and ``stop_time`` [s]."""
 
     t: np.ndarray
@@ -157,10 +158,11 @@ def _collect(model: Model, sensors: dict) -> RawHistories:
         dz = np.stack([d[:, 2] for d in disp], axis=1)[np.arange(len(t)), active]
         dy = np.stack([d[:, 1] for d in disp], axis=1)[np.arange(len(t)), active]
         gap[:, i] = model.wheel_lift(i, dy, dz)
-        Y[:, i] = -c.contact.law.ky * dy
         if c.contact.wheel_law is not None:
             Y[:, i] = -sum(rows(k)[:, 1] for k in fs)
             lat_wheel[i] = dy
+        else:
+            Y[:, i] = -c.contact.law.ky * dy
         if fs is None:
             delta = np.clip(-dz, 0.0, None)
             Q[:, i] = c.contact.law.stiffness * delta**1.5
@@ -210,13 +212,10 @@ def simulate(model: Model, end_time: float, settings: SolverSettings,
             if k is not None or prof.gap[i] > settings.derailment_lift:
                 rc = prof.wheels[i][2]
                 label = next(c.point.label for c in model.contacts if c.contact is rc)
-            if k is not None:
                 derailed.update(time=float(t), contact=label, lift=float(prof.gap[i]), lateral=float(prof.y[i]))
-                raise Derailment(f"{label} climbed over the rail (flange tip past the rail crown, lateral "
-                                 f"{1e3 * prof.y[i]:.1f} mm) at t = {t:.3f} s")
-            if prof.gap[i] > settings.derailment_lift:
-                derailed.update(time=float(t), contact=label, lift=float(prof.gap[i]), lateral=float(prof.y[i]))
-                raise Derailment(f"{label} lifted {1e3 * prof.gap[i]:.1f} mm at t = {t:.3f} s")
+                how = (f"climbed over the rail (flange tip past the rail crown, lateral {1e3 * prof.y[i]:.1f} mm)"
+                       if k is not None else f"lifted {1e3 * prof.gap[i]:.1f} mm")
+                raise Derailment(f"{label} {how} at t = {t:.3f} s")
         elif steps[0] % 10 == 0 and model.contacts:
             for c in model.contacts:
                 rc = c.contact
