@@ -188,11 +188,17 @@ class ProfileContacts:
         self.active = np.zeros((0, table.n_branches), bool)   # contact points evaluated in the step
         self.missed = 0           # contact points found in penetration when they entered the step
         self._applied = np.zeros((0, 4))   # per wheel: rail offsets (y, z) and rates at the last update
-        self._still, self._still_pos = None, np.zeros((0, 3))   # per wheel: approach rail point at rest
-        # per wheelset: Euler-parameter coordinate indices and reference values (at the first update),
-        # direction, the shared values last set; the trains' speed profiles
-        self._ep, self._ref = None, np.zeros((0, 4))
-        self._ws_direction, self._shared = np.zeros(0), np.zeros((0, 4))
+        # bound at the first update (after every wheel's rail contact is attached): per wheel its rail
+        # contact, wheel marker, whether its approach rail point is at rest and that point's position;
+        # per wheelset its Euler-parameter coordinate indices and reference values
+        self._bound = False
+        self._rails: list = []
+        self._wheel_markers: list[int] = []
+        self._still, self._still_pos = np.zeros(0, bool), np.zeros((0, 3))
+        self._ep, self._ref = np.zeros((0, 4), int), np.zeros((0, 4))
+        # per wheelset, fixed at build time: direction, index of its train's speed profile; the
+        # shared values last set
+        self._ws_direction, self._ws_profile, self._shared = np.zeros(0), np.zeros(0, int), np.zeros((0, 4))
         self._profiles: list = []
         self._explicit = np.zeros((0, table.n_branches, len(EXPLICIT)))
 
@@ -201,12 +207,14 @@ class ProfileContacts:
         n = len(self.wheelsets)
         shared = {k: esym.Real(f"{k}_{id(self)}_{n}", 0.0) for k in ("psi", "rho_mean", "vs", "inv_v")}
         ref = np.asarray(mbs.GetNode(node)["referenceCoordinates"], float)[3:7]
-        self.wheelsets.append(dict(node=node, ref=ref, shared=shared, profile=profile))
-        self._ep = self._still = None
+        self.wheelsets.append(dict(node=node, ref=ref, shared=shared))
+        self._bound = False
         self._ws_direction = np.append(self._ws_direction, float(direction))
         self._shared = np.vstack([self._shared, np.full(4, np.nan)])
-        if all(p is not profile for p in self._profiles):
+        known = [k for k, p in enumerate(self._profiles) if p is profile]
+        if not known:
             self._profiles.append(profile)
+        self._ws_profile = np.append(self._ws_profile, known[0] if known else len(self._profiles) - 1)
         laws = tuple(ProfileWheelLaw(mbs, self.table, side, shared, direction, clock, self.settings)
                      for side in (0, 1))
         centre = int(self.table.segments(np.array([0.0]))[0])
@@ -216,8 +224,8 @@ class ProfileContacts:
         nw, nb = len(self.wheels), self.table.n_branches
         self.y, self.gap = np.zeros(nw), np.zeros(nw)
         self._sigma = np.array([w.sigma for w, _, _ in self.wheels])
-        self._direction = np.array([[w.direction] for w, _, _ in self.wheels], float)
         self._wheelset = np.repeat(np.arange(len(self.wheelsets)), 2)
+        self._direction = self._ws_direction[self._wheelset][:, None]
         self.segments = np.append(self.segments, [centre, centre])
         self.active = np.zeros((nw, nb), bool)
         self._explicit = np.zeros((nw, nb, len(EXPLICIT)))
@@ -229,18 +237,27 @@ class ProfileContacts:
             if w is law:
                 self.wheels[i] = (w, m, rail_contact)
 
+    def _bind(self, mbs: exu.MainSystem) -> None:
+        """Per-wheel and per-wheelset lookups that stay fixed during a run (rail points on fixed
+        ground, without an earthquake drive, are read once: they are at rest)."""
+        self._rails = [w[2] for w in self.wheels]
+        self._wheel_markers = [w[1] for w in self.wheels]
+        self._still = np.array([mbs.GetObject(mbs.GetMarker(rc.ground_marker)["bodyNumber"])["objectType"] == "Ground"
+                                for rc in self._rails])
+        self._still_pos = np.array([mbs.GetMarkerOutput(rc.ground_marker, exu.OutputVariableType.Position)
+                                    for rc in self._rails])
+        self._ep = np.array([int(mbs.GetNodeODE2Index(ws["node"])) for ws in self.wheelsets])[:, None] + np.arange(3, 7)
+        self._ref = np.array([ws["ref"] for ws in self.wheelsets])
+        self._bound = True
+
     def update(self, mbs: exu.MainSystem, t: float) -> None:
         pos_t, vel_t = exu.OutputVariableType.Position, exu.OutputVariableType.Velocity
         out = mbs.GetMarkerOutput
-        rails = [w[2] for w in self.wheels]
-        wheel_markers = [w[1] for w in self.wheels]
-        if self._still is None:
-            # rail points on fixed ground (no earthquake drive): their position once, at rest
-            self._still = np.array([mbs.GetObject(mbs.GetMarker(rc.ground_marker)["bodyNumber"])["objectType"] == "Ground"
-                                    for rc in rails])
-            self._still_pos = np.array([out(rc.ground_marker, pos_t) for rc in rails])
-        rel = np.array([out(m, pos_t) for m in wheel_markers])
-        vrel = np.array([out(m, vel_t) for m in wheel_markers])
+        if not self._bound:
+            self._bind(mbs)
+        rails = self._rails
+        rel = np.array([out(m, pos_t) for m in self._wheel_markers])
+        vrel = np.array([out(m, vel_t) for m in self._wheel_markers])
         moving = [i for i, rc in enumerate(rails) if rc.on_bridge or not self._still[i]]
         rail_pos, rail_vel = self._still_pos.copy(), np.zeros_like(rel)
         if moving:
@@ -289,14 +306,11 @@ class ProfileContacts:
         self.y, self.gap = rel[:, 1], rel[:, 2] - v["height"].max(axis=1)
         # per wheelset: yaw ψ and rate ψ̇ from the Euler parameters, free-rolling ρ̄ (Σ f11·ξx = 0),
         # the forward speed's V·sgn and 1/|V|
-        if self._ep is None:
-            self._ep = np.array([int(mbs.GetNodeODE2Index(ws["node"])) for ws in self.wheelsets])[:, None] + np.arange(3, 7)
-            self._ref = np.array([ws["ref"] for ws in self.wheelsets])
         e0, e1, e2, e3 = (self._ref + q[self._ep]).T
         d0, d1, d2, d3 = qd[self._ep].T
         den = f11.reshape(-1, 2 * f11.shape[1]).sum(axis=1)
-        speed = {id(p): abs(float(p.velocity(t))) for p in self._profiles}
-        vabs = np.maximum([speed[id(ws["profile"])] for ws in self.wheelsets], 0.1)
+        speed = np.array([abs(float(p.velocity(t))) for p in self._profiles])
+        vabs = np.maximum(speed[self._ws_profile], 0.1)
         state = np.stack([np.arctan2(2 * (e0 * e3 + e1 * e2), 1 - 2 * (e2 * e2 + e3 * e3)),
                           2 * (-e3 * d0 - e2 * d1 + e1 * d2 + e0 * d3),
                           (f11 * v["rho"]).reshape(len(den), -1).sum(axis=1) / np.where(den > 0, den, 1.0),
