@@ -8,6 +8,8 @@ describe the motion relative to it; the FFRF inertia coupling then loads the mod
 """
 from __future__ import annotations
 
+import copy
+
 import exudyn as exu
 import numpy as np
 
@@ -27,6 +29,12 @@ class GroundDrive:
         self.t_start = t_start
         self.pga = motion.pga        #: peak ground acceleration per component [m/s²]
         self.enabled = True          #: False holds the ground at rest (static solutions)
+
+    def delayed(self, delay: float) -> "GroundDrive":
+        """The same motion arriving ``delay`` [s] later (wave passage to a farther support)."""
+        out = copy.copy(self)
+        out.t, out.t_start = self.t + delay, self.t_start + delay
+        return out
 
     def displacement(self, t: float) -> np.ndarray:
         """(x, y, z) [m] at time t [s]."""

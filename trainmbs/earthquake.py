@@ -72,18 +72,15 @@ class EarthquakeConfig:
 
     def motion(self, dt: float, base: Path | None = None) -> GroundMotion | None:
         """The ground motion on the solver grid ``dt`` [s] (None for kind "none")."""
-        def path(p: str) -> Path:
-            q = Path(p)
-            return q if q.is_absolute() or base is None else base / q
         if self.kind == "none":
             return None
         if self.kind == "synthetic":
             gm = synthetic(self.duration, dt, self.pga, self.seed, wg=self.omega_g, zg=self.zeta_g,
                            t1=self.t1, t2=self.t2, c=self.c, components=self.components)
         elif self.kind == "at2":
-            gm = from_at2(*(path(p) if p else None for p in (self.x, self.y, self.z)))
+            gm = from_at2(*(_resolve(p, base) if p else None for p in (self.x, self.y, self.z)))
         elif self.kind == "csv":
-            gm = from_csv(path(self.file))
+            gm = from_csv(_resolve(self.file, base))
         else:
             rec = int(self.record) if self.record.isdigit() else self.record
             gm = from_fema_p695(rec, self.record_set)
@@ -92,11 +89,13 @@ class EarthquakeConfig:
                 gm = gm.window(*self.window)
             except DefinitionError as exc:
                 raise DefinitionError("earthquake.window", exc.detail, exc.allowed) from None
-        if self.pga > 0 and self.kind != "synthetic":
+        return self._on_grid(gm, dt, scale=self.kind != "synthetic")
+
+    def _on_grid(self, gm: GroundMotion, dt: float, scale: bool = True) -> GroundMotion:
+        """A record scaled to ``pga`` (when given and ``scale``) on the solver grid ``dt`` [s]."""
+        if self.pga > 0 and scale:
             gm = gm.scaled(self.pga)
-        if abs(gm.dt - dt) > 1e-12:
-            gm = gm.resampled(dt)
-        return gm
+        return gm.resampled(dt) if abs(gm.dt - dt) > 1e-12 else gm
 
     def start(self, trains: list[Train]) -> float:
         """Quake start time [s]: ``start_time``, or when the first train's head reaches the trigger."""
@@ -127,23 +126,15 @@ class EarthquakeConfig:
             if len(self.support_files) != len(support_x):
                 raise DefinitionError("earthquake.support_files", f"{len(self.support_files)} records",
                                       f"one per bearing line: {len(support_x)}")
-            out = []
-            for f in self.support_files:
-                p = Path(f) if Path(f).is_absolute() or base is None else base / f
-                gm = from_csv(p)
-                if self.pga > 0:
-                    gm = gm.scaled(self.pga)
-                out.append(GroundDrive(gm.resampled(dt) if abs(gm.dt - dt) > 1e-12 else gm,
-                                       drive.t_start if drive is not None else self.start_time))
-            return out
+            start = drive.t_start if drive is not None else self.start_time
+            return [GroundDrive(self._on_grid(from_csv(_resolve(f, base)), dt), start) for f in self.support_files]
         if drive is None or not self.wave_speed > 0:
             return None
         x0 = min(support_x)
-        out = []
-        for x in support_x:
-            d = GroundDrive.__new__(GroundDrive)
-            d.__dict__.update(drive.__dict__)
-            d.t = drive.t + (x - x0) / self.wave_speed
-            d.t_start = drive.t_start + (x - x0) / self.wave_speed
-            out.append(d)
-        return out
+        return [drive.delayed((x - x0) / self.wave_speed) for x in support_x]
+
+
+def _resolve(p: str, base: Path | None) -> Path:
+    """A record path as given, or relative to the scenario file's folder ``base``."""
+    q = Path(p)
+    return q if q.is_absolute() or base is None else base / q
