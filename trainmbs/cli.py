@@ -31,6 +31,17 @@ def _sim_progress():
     return progress, close
 
 
+def _count_progress(unit: str, desc: str):
+    """A progress callback (done, total) drawing a tqdm bar of finished runs, and its close."""
+    from tqdm import tqdm
+    bar = tqdm(unit=unit, desc=desc, file=sys.stderr)
+
+    def progress(done: int, total: int) -> None:
+        bar.total = total
+        bar.update(done - bar.n)
+    return progress, bar.close
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     from .runner import run_trains
     from .scenario import load_scenario
@@ -53,19 +64,11 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def cmd_moving_load(args: argparse.Namespace) -> int:
     from .runner import run_moving_load
-    bar = None
-
-    def progress(t: float, end: float) -> None:
-        nonlocal bar
-        if bar is None:
-            bar = _bar(end, "s", "simulated")
-        bar.update(t - bar.n)
-
+    progress, close = _sim_progress()
     try:
         summary = run_moving_load(args.scenario, args.out, progress=progress, solver=getattr(args, "solver", None))
     finally:
-        if bar is not None:
-            bar.close()
+        close()
     print(f"{summary['train']} at {summary['speed_km_h']:.0f} km/h ({summary['solver']}): "
           f"peak deck acceleration {summary['peak_deck_acceleration_m_s2']:.3f} m/s², "
           f"RTF {summary['real_time_factor']:.2f} → {Path(args.out) / 'summary.json'}")
@@ -74,18 +77,12 @@ def cmd_moving_load(args: argparse.Namespace) -> int:
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     from .runner import run_sweep_scenario
-    from tqdm import tqdm
-    bar = tqdm(unit="train", desc="sweep", file=sys.stderr)
-
-    def progress(done: int, total: int) -> None:
-        bar.total = total
-        bar.update(done - bar.n)
-
+    progress, close = _count_progress("train", "sweep")
     try:
         res, summary = run_sweep_scenario(args.scenario, args.out, progress=progress, solver=args.solver,
                                           workers=args.workers)
     finally:
-        bar.close()
+        close()
     verdict = "PASS" if summary["passed"] else "FAIL"
     print(f"{verdict}: peak deck acceleration {summary['peak_deck_acceleration_m_s2']:.3f} m/s² "
           f"(limit {summary['limit_m_s2']:g}) by {summary['worst_train']} at {summary['worst_speed_km_h']:.0f} km/h; "
@@ -115,19 +112,13 @@ def _grid(text: str, field: str) -> list[float]:
 
 
 def cmd_quake_map(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
     from .quake_map import quake_map
-    bar = tqdm(unit="run", desc="quake map", file=sys.stderr)
-
-    def progress(done: int, total: int) -> None:
-        bar.total = total
-        bar.update(done - bar.n)
-
+    progress, close = _count_progress("run", "quake map")
     try:
         s = quake_map(args.scenario, args.out, _grid(args.pga, "--pga"), _grid(args.speeds, "--speeds"),
                       workers=args.workers, progress=progress)
     finally:
-        bar.close()
+        close()
     print(f"{s['runs']} runs in {s['wall_seconds']:.0f} s; allowable speed [km/h] per PGA [m/s²]: "
           f"{s['allowable_speed_km_h']} → {Path(args.out) / 'summary.json'}")
     return 0

@@ -16,6 +16,8 @@ when its gap ≤ ``two_point_tol``).
 """
 from __future__ import annotations
 
+import copy
+
 import math
 from dataclasses import dataclass
 from functools import lru_cache
@@ -208,7 +210,6 @@ class _Side:
     def part(self, lo: float, hi: float) -> "_Side":
         """The same wheel restricted to the profile points lo ≤ S < hi [m] (one contact branch,
         e.g. tread or flange, of a two-point contact)."""
-        import copy
         out = copy.copy(self)
         keep = (self.S >= lo) & (self.S < hi)
         out.S, out.zw, out.zp, out.r, out.s = (a[keep] for a in (self.S, self.zw, self.zp, self.r, self.s))
