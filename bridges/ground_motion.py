@@ -3,8 +3,9 @@ motions with a Jennings–Housner envelope, scaling, resampling and integration 
 correction (Yang–Yau–Wu ch. 11).
 
 A :class:`GroundMotion` holds three acceleration components (x along the bridge, y lateral, z up)
-on a uniform time grid in m/s²; velocities and displacements are integrated with a polynomial
-baseline correction so that the ground ends at rest.
+on a uniform time grid in m/s²; :meth:`GroundMotion.processed` tapers the ends and removes a
+polynomial baseline so that the ground starts and ends at rest, and :meth:`GroundMotion.integrated`
+gives velocity and displacement exactly consistent with the (piecewise-linear) acceleration.
 """
 from __future__ import annotations
 
@@ -24,13 +25,14 @@ G = 9.80665  # m/s² per g (PEER records are in g)
 
 @dataclass(frozen=True, eq=False)
 class GroundMotion:
-    """Ground acceleration ``acc`` (n × 3: x, y, z) [m/s²] sampled every ``dt`` [s] from t = 0, with
-    its ``name`` and ``source``."""
+    """Ground acceleration ``acc`` (n × 3: x, y, z) [m/s²] sampled every ``dt`` [s] from t = 0
+    (linear between samples), with its ``name``, ``source`` and ``processing``."""
 
     dt: float
     acc: np.ndarray
     name: str = ""
     source: str = ""
+    processing: str = ""     #: what :meth:`processed` did ("" = as recorded)
 
     def __post_init__(self) -> None:
         a = np.asarray(self.acc, float)
@@ -72,7 +74,7 @@ class GroundMotion:
         ref = self.pga[k]
         if ref == 0:
             raise DefinitionError("component", f"component {k} of {self.name!r} is zero", "a non-zero component")
-        return GroundMotion(self.dt, self.acc * (pga / ref), self.name, self.source)
+        return GroundMotion(self.dt, self.acc * (pga / ref), self.name, self.source, self.processing)
 
     def resampled(self, dt: float) -> "GroundMotion":
         """Linear resampling to step ``dt`` [s] (e.g. the solver step)."""
@@ -93,30 +95,62 @@ class GroundMotion:
         n = int(round(duration / self.dt)) + 1
         return GroundMotion(self.dt, self.acc[i0:i0 + n], self.name, self.source)
 
-    def integrated(self, order: int = 3) -> tuple[np.ndarray, np.ndarray]:
-        """Velocity [m/s] and displacement [m] (n × 3) with baseline correction: a polynomial of
-        ``order`` fitted to the displacement (least squares, through zero at t = 0) is removed and
-        velocity/acceleration stay consistent with it (the ground ends near rest)."""
-        t = self.t
-        vel = cumulative_trapezoid(self.acc, t, axis=0, initial=0.0)
-        disp = cumulative_trapezoid(vel, t, axis=0, initial=0.0)
-        if order > 0:
-            basis = np.column_stack([t ** (k + 2) for k in range(order)])   # zero value and slope at 0
-            coef, *_ = np.linalg.lstsq(basis, disp, rcond=None)
-            dbasis = np.column_stack([(k + 2) * t ** (k + 1) for k in range(order)])
-            disp = disp - basis @ coef
-            vel = vel - dbasis @ coef
-        return vel, disp
+    def integrated(self) -> tuple[np.ndarray, np.ndarray]:
+        """Velocity [m/s] and displacement [m] (n × 3) from rest at t = 0, exact for the
+        piecewise-linear acceleration between samples (the interpolation the drive and the modal
+        reference use): v' = v + h(a + a')/2, d' = d + h v + h²(2a + a')/6. No correction — see
+        :meth:`processed`."""
+        return _integrate_linear(self.acc, self.dt)
 
-    def corrected(self, order: int = 3) -> "GroundMotion":
-        """The record with the baseline correction applied to the acceleration as well."""
-        t = self.t
-        vel = cumulative_trapezoid(self.acc, t, axis=0, initial=0.0)
-        disp = cumulative_trapezoid(vel, t, axis=0, initial=0.0)
-        basis = np.column_stack([t ** (k + 2) for k in range(order)])
-        coef, *_ = np.linalg.lstsq(basis, disp, rcond=None)
-        ddbasis = np.column_stack([(k + 2) * (k + 1) * t ** k for k in range(order)])
-        return GroundMotion(self.dt, self.acc - ddbasis @ coef, self.name, self.source + " (baseline corrected)")
+    def processed(self, taper: float = 0.05, order: int = 2) -> "GroundMotion":
+        """The record made to start and end at rest (standard strong-motion processing, Boore &
+        Bommer 2005, *Soil Dyn. Earthq. Eng.* 25, 93–115: taper the ends, then a polynomial
+        baseline fitted to the velocity):
+
+        1. cosine (half-Hann) taper over ``taper`` × duration at each end, so a(0) = a(T) = 0
+           also when the record is cut in the strong motion;
+        2. baseline: ``order`` polynomial accelerations s^(k+1)(1 − s), s = t/T (each zero at both
+           ends), fitted by least squares to the velocity with v(T) = 0 as an exact constraint.
+
+        The result integrates (:meth:`integrated`) to d(0) = v(0) = 0, v(T) = 0 to round-off,
+        with a(0) = a(T) = 0: the ground is at rest before the record and stands still at d(T)
+        after it. A record already processed is returned as it is (scaling keeps that)."""
+        if self.processing:
+            return self
+        if not 0 <= taper <= 0.5:
+            raise DefinitionError("taper", f"{taper!r}", "0 … 0.5 of the record length at each end")
+        if order < 1:
+            raise DefinitionError("order", f"{order!r}", ">= 1 baseline terms")
+        n, h = len(self.acc), self.dt
+        s = np.arange(n) / (n - 1)
+        w = np.ones(n)
+        if taper > 0:
+            ramp = np.minimum(s, 1.0 - s) / taper
+            w = np.where(ramp < 1.0, 0.5 * (1.0 - np.cos(np.pi * np.minimum(ramp, 1.0))), 1.0)
+        acc = self.acc * w[:, None]
+        vel, _ = _integrate_linear(acc, h)
+        m = min(order, max(n - 2, 1))
+        base = np.column_stack([s ** (k + 1) * (1.0 - s) for k in range(m)])    # accelerations
+        vbase = np.column_stack([_integrate_linear(base[:, [k]], h)[0][:, 0] for k in range(m)])
+        # equality-constrained least squares: min |vel − vbase c|², vbase[-1] · c = vel[-1]
+        kkt = np.zeros((m + 1, m + 1))
+        kkt[:m, :m] = vbase.T @ vbase
+        kkt[:m, m] = kkt[m, :m] = vbase[-1]
+        rhs = np.vstack([vbase.T @ vel, vel[-1:]])
+        coef = np.linalg.lstsq(kkt, rhs, rcond=None)[0][:m]
+        how = f"cosine taper {taper:g} of T at each end, baseline order {m} (v(T) = 0)"
+        return GroundMotion(self.dt, acc - base @ coef, self.name, self.source, how)
+
+
+def _integrate_linear(acc: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """Velocity and displacement (same shape as ``acc`` [m/s²], from rest) of an acceleration
+    linear between samples ``h`` [s] apart — exact, so d, v and a are mutually consistent."""
+    acc = np.asarray(acc, float)
+    dv = 0.5 * h * (acc[1:] + acc[:-1])
+    vel = np.concatenate([np.zeros_like(acc[:1]), np.cumsum(dv, axis=0)])
+    dd = h * vel[:-1] + h * h / 6.0 * (2.0 * acc[:-1] + acc[1:])
+    disp = np.concatenate([np.zeros_like(acc[:1]), np.cumsum(dd, axis=0)])
+    return vel, disp
 
 
 _NPTS_WEST2 = re.compile(r"NPTS\s*=\s*(\d+)\s*,\s*DT\s*=\s*([\d.Ee+-]+)", re.I)
@@ -213,9 +247,9 @@ def synthetic(duration: float, dt: float, pga: float, seed: int, wg: float = 15.
               wf: float = 1.5, zf: float = 0.6, t1: float = 2.0, t2: float = 10.0, c: float = 0.3,
               components: tuple[float, float, float] = (0.0, 1.0, 0.0), name: str = "synthetic") -> GroundMotion:
     """Synthetic accelerogram: stationary Clough–Penzien process by a cosine sum (one-sided
-    G = 2S, random phases from PCG64(seed)), Jennings–Housner envelope, baseline correction, scaled
-    to ``pga`` [m/s²] on the strongest component; ``components`` weight x, y, z (independent
-    phases per component). Defaults: firm soil (Der Kiureghian & Neuenhofer 1992) [M]."""
+    G = 2S, random phases from PCG64(seed)), Jennings–Housner envelope, tapered and baseline
+    corrected (:meth:`GroundMotion.processed`), scaled to ``pga`` [m/s²] on the strongest
+    component; ``components`` weight x, y, z (independent phases per component). Defaults: firm soil (Der Kiureghian & Neuenhofer 1992) [M]."""
     if not (duration > 0 and dt > 0 and pga > 0):
         raise DefinitionError("synthetic", f"duration {duration}, dt {dt}, pga {pga}", "all > 0")
     t = np.arange(int(round(duration / dt)) + 1) * dt
@@ -233,7 +267,7 @@ def synthetic(duration: float, dt: float, pga: float, seed: int, wg: float = 15.
         phase = rng.uniform(0.0, 2 * math.pi, n_w)
         acc[:, k] = weight * env * (np.cos(np.outer(t, w) + phase) @ amp)
     gm = GroundMotion(dt, acc, name, f"Clough–Penzien ωg={wg}, ζg={zg}, ωf={wf}, ζf={zf}; JH envelope; seed {seed}")
-    return gm.corrected().scaled(pga)
+    return gm.processed().scaled(pga)
 
 
 def psd_one_sided(acc: np.ndarray, dt: float, nperseg: int = 1024) -> tuple[np.ndarray, np.ndarray]:

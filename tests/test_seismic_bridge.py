@@ -208,6 +208,7 @@ def test_static_settlement_of_one_support_gives_the_rigid_body_midspan_value():
             self.t, self.t_start, self.enabled = t, 0.0, True
             self.disp = np.column_stack([0 * t, 0 * t, disp])
             self.vel = np.column_stack([0 * t, 0 * t, np.gradient(disp, t)])
+            self.acc = np.column_stack([0 * t, 0 * t, acc])
 
     still = GroundDrive(GroundMotion(1e-3, np.zeros((4001, 3))))
     ts, q = exudyn_multi(cb, [still, Settlement()], 4.0, 1e-3)

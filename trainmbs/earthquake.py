@@ -4,7 +4,9 @@
 The quake starts at ``start_time`` [s] or when the head of the first train reaches
 ``trigger_position`` [m]; the record is scaled to ``pga`` [m/s²] (largest horizontal component, or
 the vertical one for vertical-only input) and applied uniformly to the bridge supports and the
-approach track.
+approach track. The record is tapered and baseline corrected first
+(:meth:`bridges.ground_motion.GroundMotion.processed`), so the ground is at rest before the quake
+and stands still, without a jolt, after it.
 """
 from __future__ import annotations
 
@@ -71,7 +73,7 @@ class EarthquakeConfig:
             raise DefinitionError("t2", f"{self.t2:g} s is before t1", f">= t1 = {self.t1:g} s")
 
     def motion(self, dt: float, base: Path | None = None) -> GroundMotion | None:
-        """The ground motion on the solver grid ``dt`` [s] (None for kind "none")."""
+        """The processed ground motion on the solver grid ``dt`` [s] (None for kind "none")."""
         if self.kind == "none":
             return None
         if self.kind == "synthetic":
@@ -92,10 +94,12 @@ class EarthquakeConfig:
         return self._on_grid(gm, dt, scale=self.kind != "synthetic")
 
     def _on_grid(self, gm: GroundMotion, dt: float, scale: bool = True) -> GroundMotion:
-        """A record scaled to ``pga`` (when given and ``scale``) on the solver grid ``dt`` [s]."""
-        if self.pga > 0 and scale:
-            gm = gm.scaled(self.pga)
-        return gm.resampled(dt) if abs(gm.dt - dt) > 1e-12 else gm
+        """A record on the solver grid ``dt`` [s], processed to start and end at rest (taper and
+        baseline, :meth:`GroundMotion.processed`) and then scaled to ``pga`` (when given and
+        ``scale``), so the drive applies exactly the requested PGA."""
+        gm = gm.resampled(dt) if abs(gm.dt - dt) > 1e-12 else gm
+        gm = gm.processed()
+        return gm.scaled(self.pga) if self.pga > 0 and scale else gm
 
     def start(self, trains: list[Train]) -> float:
         """Quake start time [s]: ``start_time``, or when the first train's head reaches the trigger."""

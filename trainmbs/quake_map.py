@@ -19,22 +19,35 @@ from bridges.errors import DefinitionError, SolverError
 from .scenario import Scenario, load_scenario
 
 
-def _cell(args: tuple) -> dict[str, Any]:
-    sc, base, pga, speed_kmh, out = args
-    from .runner import run_trains
+def cell_scenario(sc: Scenario, base: Path | None, pga: float, speed_kmh: float) -> Scenario:
+    """The scenario of one map cell: the trains at ``speed_kmh`` (0: idle, standing with the head
+    at the far end of the bridge), the quake scaled to ``pga`` [m/s²] (moving trains without a
+    start time or trigger: triggered when the head reaches midspan). The run lasts at least from
+    t = 0 to the quake's start plus the whole record plus ``run.tail`` [s], so every cell sees the
+    full record and the ground coming to rest after it (a longer ``run.duration`` is kept)."""
     trains = []
     for tr in sc.trains:
         if speed_kmh == 0:
-            # idle: the train stands on the bridge with its head at the far end
             trains.append(dataclasses.replace(tr, speed_kmh=0.0, profile="constant", start_position=sc.bridge.length))
         else:
             trains.append(dataclasses.replace(tr, speed_kmh=speed_kmh))
     eq = dataclasses.replace(sc.earthquake, pga=pga)
     if speed_kmh > 0 and eq.start_time == 0 and np.isnan(eq.trigger_position):
         eq = dataclasses.replace(eq, trigger_position=sc.bridge.length / 2)      # shake when the head is at midspan
-    run = sc.run if sc.run.duration > 0 else dataclasses.replace(sc.run, duration=eq.duration + 1.0)
-    cell = dataclasses.replace(sc, trains=tuple(trains), earthquake=eq, run=run,
+    record = eq.motion(sc.solver.step, base)
+    # first as if the quake started at t = 0, then extended by the start (trigger) time
+    cell = dataclasses.replace(sc, trains=tuple(trains), earthquake=eq,
+                               run=dataclasses.replace(sc.run, duration=record.duration + sc.run.tail),
                                output=dataclasses.replace(sc.output, recording=False))
+    quake_end = eq.start(cell.make_trains(base)) + record.duration
+    duration = max(sc.run.duration, quake_end + sc.run.tail)
+    return dataclasses.replace(cell, run=dataclasses.replace(sc.run, duration=duration))
+
+
+def _cell(args: tuple) -> dict[str, Any]:
+    sc, base, pga, speed_kmh, out = args
+    from .runner import run_trains
+    cell = cell_scenario(sc, base, pga, speed_kmh)
     t0 = time.perf_counter()
     try:
         s = run_trains(cell, out / f"pga{pga:g}_v{speed_kmh:g}")
