@@ -99,9 +99,10 @@ def drive_joint(mbs: exu.MainSystem, joint: int, drive: GroundDrive) -> GroundDr
 def modal_seismic_response(basis: ModalBasis, motion: GroundMotion, dt: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Modal coordinates relative to the moving supports under uniform ground acceleration a_g:
     q̈ + 2ζω q̇ + ω² q = −Γᵀ a_g, Γ = Φᵀ M r (participation, 3 × n), integrated exactly for
-    piecewise-linear a_g. Returns times [s] and q (nt × n)."""
+    piecewise-linear a_g — the processed record, as :class:`GroundDrive` applies it. Returns
+    times [s] and q (nt × n)."""
     from .modal_solver import integrate_modes
-    gm = motion if dt is None else motion.resampled(dt)
+    gm = (motion if dt is None else motion.resampled(dt)).processed()
     forces = -gm.acc @ basis.ffrf.participation
     q, _ = integrate_modes(basis, forces, gm.dt)
     return gm.t, q
