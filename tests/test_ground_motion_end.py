@@ -149,3 +149,22 @@ def test_quake_map_cells_see_the_whole_record_plus_the_tail(tmp_path, monkeypatc
     for speed, start in ((0.0, 0.0), (36.0, (12.5 - head) / 10.0), (72.0, (12.5 - head) / 20.0)):
         _cell((sc, None, 1.0, speed, tmp_path))
         assert seen[f"pga1_v{speed:g}"] >= start + 3.0 + 0.5 - 2e-3         # 1 ms trigger search grid
+
+
+def test_automatic_run_duration_covers_a_late_quake():
+    """With ``run.duration = 0`` a train run lasts until the train has left the bridge *and* the
+    quake's record has ended, plus ``run.tail``: a 3 s record starting at 5 s ends at 8 s, long
+    after the 25 m span's passage at 36 km/h (~4 s); the run lasts 8 s + tail (before: passage +
+    tail, which cut the record at ~4.5 s)."""
+    from trainmbs.runner import _auto_duration
+    d = json.loads(json.dumps(BASE))
+    d["trains"][0].update(speed_kmh=36.0, start_position=-2.0)
+    d["earthquake"] = {"kind": "synthetic", "pga": 1.0, "duration": 3.0, "seed": 1, "start_time": 5.0}
+    d["run"] = {"duration": 0.0, "tail": 0.5}
+    sc = scenario_from_mapping(d)
+    trains = sc.make_trains()
+    drive = sc.earthquake.drive(trains, sc.solver.step)
+    passage = _auto_duration(sc, trains)
+    assert passage < 6.0
+    assert _auto_duration(sc, trains, drive) == pytest.approx(drive.t_end + 0.5, abs=1e-9)
+    assert drive.t_end == pytest.approx(8.0, abs=2e-3)

@@ -167,12 +167,12 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
 
     sc, base = _prepare(scenario)
     trains = sc.make_trains(base)                     # all input checked before any FE work
-    end = sc.run.duration or _auto_duration(sc, trains)
+    drive = sc.earthquake.drive(trains, sc.solver.step, base)
+    end = sc.run.duration or _auto_duration(sc, trains, drive)
     profiles = track_profiles(sc.irregularity, trains, end, base)
     out = _outdir(out)
     for track, prof in profiles.items():             # the profiles used, next to the results
         prof.to_csv(out / f"irregularity_track{track}.csv")
-    drive = sc.earthquake.drive(trains, sc.solver.step, base)
     basis, t_build = modal_basis(sc)
     t0 = time.perf_counter()
     supports = sc.earthquake.support_drives(drive, list(basis.info.get("supports", [])), sc.solver.step, base)
@@ -214,8 +214,9 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
     return summary
 
 
-def _auto_duration(sc: Scenario, trains) -> float:
-    """Until the last axle of every train has left the bridge, plus the tail [s]."""
+def _auto_duration(sc: Scenario, trains, drive=None) -> float:
+    """Until the last axle of every train has left the bridge and the quake's record (``drive``,
+    if any) has ended, plus the tail [s]."""
     longest = 0.0
     for tr in trains:
         axles = tr.axle_positions()
@@ -230,4 +231,6 @@ def _auto_duration(sc: Scenario, trains) -> float:
             hit = np.nonzero(dist >= far)[0]
             t = float(ts[hit[0]]) if len(hit) else 600.0
         longest = max(longest, t)
+    if drive is not None:
+        longest = max(longest, drive.t_end)
     return longest + sc.run.tail
