@@ -262,6 +262,32 @@ class ModalBasis:
                    k_red=z["k_red"], n_constraint=meta["n_constraint"], key=meta["key"], info=meta["info"])
 
 
+MODE_FAMILIES = ("vertical bending", "lateral bending", "torsion", "longitudinal")
+
+
+def mode_labels(basis: ModalBasis) -> list[str]:
+    """A label per modal coordinate from the mode shape's dominant deck motion: "vertical bending k",
+    "lateral bending k", "torsion k" or "longitudinal k" (k counts the family's modes upwards in
+    frequency); Craig–Bampton constraint modes are "constraint k".
+
+    The components are summed squares along the deck-top lines (left, centre, right): vertical =
+    centre uz, lateral = centre uy, longitudinal = centre ux, torsion = (uz_left − uz_right)/2, the
+    section rotation times the half deck width [m/√kg] — all deck displacements, so comparable."""
+    left, centre, right = (basis.lines[n].point_indices() for n in ("deck.left", "deck.centre", "deck.right"))
+    sh = basis.shapes
+    n_eig = len(basis.frequencies)
+    energy = np.stack([np.sum(sh[3 * centre + 2, :n_eig] ** 2, axis=0),
+                       np.sum(sh[3 * centre + 1, :n_eig] ** 2, axis=0),
+                       np.sum((0.5 * (sh[3 * left + 2, :n_eig] - sh[3 * right + 2, :n_eig])) ** 2, axis=0),
+                       np.sum(sh[3 * centre, :n_eig] ** 2, axis=0)])
+    counts = dict.fromkeys(MODE_FAMILIES, 0)
+    labels = []
+    for family in (MODE_FAMILIES[k] for k in np.argmax(energy, axis=0)):
+        counts[family] += 1
+        labels.append(f"{family} {counts[family]}")
+    return labels + [f"constraint {k + 1}" for k in range(basis.n_modes - n_eig)]
+
+
 def skew_rows(v: np.ndarray) -> np.ndarray:
     """Exudyn's ComputeSkewMatrix for a (3P × m) matrix: (3P × 3m), block (i, j) = skew(v_i,j)."""
     v = np.asarray(v, dtype=float)

@@ -125,13 +125,15 @@ def cmd_quake_map(args: argparse.Namespace) -> int:
 
 
 def cmd_modes(args: argparse.Namespace) -> int:
+    from bridges.modal_basis import mode_labels
+
     from .runner import modal_basis
     from .scenario import load_scenario
     sc, _ = load_scenario(args.scenario)
     basis, seconds = modal_basis(sc)
     print(f"{sc.bridge.name}: {basis.n_modes} modes ({basis.info.get('family')} model, {seconds:.2f} s)")
-    for i, (f, z) in enumerate(zip(basis.frequencies, basis.damping_ratios)):
-        print(f"  mode {i + 1:3d}  {f:9.3f} Hz  ζ = {100 * z:.2f} %")
+    for i, (f, z, label) in enumerate(zip(basis.frequencies, basis.damping_ratios, mode_labels(basis))):
+        print(f"  mode {i + 1:3d}  {f:9.3f} Hz  ζ = {100 * z:.2f} %  {label}")
     return 0
 
 
