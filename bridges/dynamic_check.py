@@ -79,15 +79,15 @@ class SweepResult:
     def envelope(self) -> pd.DataFrame:
         """Per speed: max peak deck acceleration over trains and the train that gives it."""
         t = self.table
-        idx = t.groupby("speed_km_h")["peak_deck_acceleration_m_s2"].idxmax()
-        env = t.loc[idx, ["speed_km_h", "train", "peak_deck_acceleration_m_s2"]].reset_index(drop=True)
+        idx = t.groupby("speed_kmh")["peak_deck_acceleration_m_s2"].idxmax()
+        env = t.loc[idx, ["speed_kmh", "train", "peak_deck_acceleration_m_s2"]].reset_index(drop=True)
         return env
 
     def worst_per_train(self) -> pd.DataFrame:
         """Per train: the speed with the largest deck acceleration and its value, plus max DAFs."""
         t = self.table
         idx = t.groupby("train")["peak_deck_acceleration_m_s2"].idxmax()
-        cols = ["train", "speed_km_h", "peak_deck_acceleration_m_s2"] + [c for c in t.columns if c.endswith(".daf")]
+        cols = ["train", "speed_kmh", "peak_deck_acceleration_m_s2"] + [c for c in t.columns if c.endswith(".daf")]
         worst = t.loc[idx, cols].reset_index(drop=True)
         return worst
 
@@ -104,14 +104,14 @@ class SweepResult:
         daf_cols = [c for c in t.columns if c.endswith(".daf")]
         return {
             "check": "EN 1991-2 6.4.6 / EN 1990 A2.4.4.2.1 peak deck acceleration",
-            "runs": int(len(t)), "wall_seconds": self.wall_seconds,
+            "runs": int(len(t)), "wall_s": self.wall_seconds,
             "frequencies_hz": [float(f) for f in self.frequencies],
             "acceleration_cutoff_hz": self.cutoff,
             "limit_m_s2": self.limit, "peak_deck_acceleration_m_s2": peak,
-            "worst_train": str(t.loc[k, "train"]), "worst_speed_km_h": float(t.loc[k, "speed_km_h"]),
+            "worst_train": str(t.loc[k, "train"]), "worst_speed_kmh": float(t.loc[k, "speed_kmh"]),
             "passed": bool(peak <= self.limit),
             "max_daf": {c[:-4]: float(t[c].max()) for c in daf_cols},
-            "resonance_speeds_km_h": self.resonance(),
+            "resonance_speeds_kmh": self.resonance(),
             "cancellation_span_ratios": {n: self.span / d for n, d in self.spacings.items()},
             "worst_per_train": self.worst_per_train().to_dict(orient="records"),
         }

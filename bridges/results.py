@@ -15,6 +15,7 @@ import pandas as pd
 
 from .modal_basis import ModalBasis
 from .moving_loads import MovingLoadCase
+from .units import with_unit
 
 
 def deck_accel_indices(basis: ModalBasis) -> np.ndarray:
@@ -29,6 +30,15 @@ def deck_accel_indices(basis: ModalBasis) -> np.ndarray:
 def deck_accel_points(basis: ModalBasis) -> np.ndarray:
     """Vertical mode values (p × n) at the deck-acceleration points."""
     return basis.shape_z()[deck_accel_indices(basis)]
+
+
+def signed_peak(history: np.ndarray) -> np.ndarray:
+    """Per column of ``history`` (nt × r) the value of largest magnitude, with its sign (a sagging
+    deck's peak deflection is negative: displacements are up-positive)."""
+    if history.size == 0:
+        return np.zeros(history.shape[1:])
+    k = np.argmax(np.abs(history), axis=0)
+    return np.take_along_axis(history, k[None], axis=0)[0]
 
 
 def response_histories(basis: ModalBasis, names: list[str], q: np.ndarray, forces: np.ndarray,
@@ -62,6 +72,9 @@ class MovingLoadResult:
     peak_static: np.ndarray
     accel_points: np.ndarray
     peak_accel_per_point: np.ndarray
+    units: list[str] = field(default_factory=list)
+    signed_peak_dynamic: np.ndarray | None = None
+    signed_peak_static: np.ndarray | None = None
     accel_history: np.ndarray | None = None
     modal_coordinates: np.ndarray | None = None
     modal_accelerations: np.ndarray | None = None
@@ -79,6 +92,8 @@ class MovingLoadResult:
                    names=names, dynamic=dyn if keep else None, static=static if keep else None,
                    peak_dynamic=np.max(np.abs(dyn), axis=0), peak_static=np.max(np.abs(static), axis=0),
                    accel_points=pts, peak_accel_per_point=peak_acc,
+                   units=[basis.responses[n].unit for n in names],
+                   signed_peak_dynamic=signed_peak(dyn), signed_peak_static=signed_peak(static),
                    accel_history=acc if keep else None, modal_coordinates=q,
                    modal_accelerations=qdd if keep else None)
 
@@ -114,15 +129,20 @@ class MovingLoadResult:
         return self.modal_coordinates @ phi, self.modal_accelerations @ phi
 
     def summary(self) -> dict[str, Any]:
-        """Scalar results: peaks, DAFs (impact factor I = DAF − 1), peak deck acceleration."""
+        """Scalar results: signed peaks ``<response>.peak_dynamic_<unit>`` and ``.peak_static_<unit>``
+        (the value of largest magnitude: sagging deflection negative, sagging moment positive), DAFs
+        (impact factor I = DAF − 1), peak deck acceleration."""
         out: dict[str, Any] = {"train": self.case_name, "speed_m_s": self.speed,
-                               "speed_km_h": self.speed * 3.6, "solver": self.solver,
+                               "speed_kmh": self.speed * 3.6, "solver": self.solver,
                                "peak_deck_acceleration_m_s2": self.peak_acceleration,
                                "peak_deck_acceleration_x_m": self.peak_acceleration_x,
-                               "wall_seconds": self.wall_seconds}
-        for n, d, s, f in zip(self.names, self.peak_dynamic, self.peak_static, self.daf.values()):
-            out[f"{n}.peak_dynamic"] = float(d)
-            out[f"{n}.peak_static"] = float(s)
+                               "wall_s": self.wall_seconds}
+        dyn = self.signed_peak_dynamic if self.signed_peak_dynamic is not None else self.peak_dynamic
+        stat = self.signed_peak_static if self.signed_peak_static is not None else self.peak_static
+        units = self.units or [""] * len(self.names)
+        for n, d, s, f, u in zip(self.names, dyn, stat, self.daf.values(), units):
+            out[with_unit(f"{n}.peak_dynamic", u)] = float(d)
+            out[with_unit(f"{n}.peak_static", u)] = float(s)
             out[f"{n}.daf"] = f
         out.update(self.extra)
         return out

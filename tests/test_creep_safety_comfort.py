@@ -283,8 +283,8 @@ def test_evaluate_pass_and_fail():
     assert out["passed"] is True
     assert out["wheel_unloading"]["value"] == pytest.approx(0.2, rel=1e-4)
     # H = 20 kN on P0 = 140 kN: limit 0.85 (10 + 46.67) kN = 48.17 kN
-    assert out["axles"][0]["H_limit"] == pytest.approx(0.85 * (10e3 + 140e3 / 3), rel=1e-12)
-    assert out["axles"][0]["H_2m_max"] == pytest.approx(20e3, rel=1e-9)
+    assert out["axles"][0]["H_limit_N"] == pytest.approx(0.85 * (10e3 + 140e3 / 3), rel=1e-12)
+    assert out["axles"][0]["H_2m_max_N"] == pytest.approx(20e3, rel=1e-9)
     # Y/Q 2 m mean of 10 kN / (70 kN (1 ± 0.2 sin)) at 60 m spatial wavelength: ≈ 0.143/(1-0.2)
     assert out["derailment_quotient_2m"]["value"] < 0.8
     t, s, Y, Q, Qs = _run(70e3)   # Y/Q ≈ 1 -> fails (Y/Q)_2m and H

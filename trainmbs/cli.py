@@ -54,9 +54,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     finally:
         close()
     deck = summary.get("deck", {})
-    print(f"{len(summary['trains'])} train(s), {summary['simulated_seconds']:.2f} s simulated: "
+    print(f"{len(summary['trains'])} train(s), {summary['simulated_s']:.2f} s simulated: "
           f"deck {1e3 * deck.get('peak_displacement_m', 0):.2f} mm / {deck.get('peak_acceleration_m_s2', 0):.3f} m/s², "
-          f"wheel loads {summary['wheel_load_kN']['min']:.1f}–{summary['wheel_load_kN']['max']:.1f} kN, "
+          f"wheel loads {summary['wheel_load_N']['min'] / 1e3:.1f}–{summary['wheel_load_N']['max'] / 1e3:.1f} kN, "
           f"ΔQ/Q {summary['wheel_unloading_max']['dQ_over_Q']:.2f}, lifts {summary['wheel_lift_count']}, "
           f"RTF {summary['real_time_factor']:.2f} → {Path(args.out) / 'summary.json'}")
     return 0
@@ -69,7 +69,7 @@ def cmd_moving_load(args: argparse.Namespace) -> int:
         summary = run_moving_load(args.scenario, args.out, progress=progress, solver=getattr(args, "solver", None))
     finally:
         close()
-    print(f"{summary['train']} at {summary['speed_km_h']:.0f} km/h ({summary['solver']}): "
+    print(f"{summary['train']} at {summary['speed_kmh']:.0f} km/h ({summary['solver']}): "
           f"peak deck acceleration {summary['peak_deck_acceleration_m_s2']:.3f} m/s², "
           f"RTF {summary['real_time_factor']:.2f} → {Path(args.out) / 'summary.json'}")
     return 0
@@ -85,8 +85,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         close()
     verdict = "PASS" if summary["passed"] else "FAIL"
     print(f"{verdict}: peak deck acceleration {summary['peak_deck_acceleration_m_s2']:.3f} m/s² "
-          f"(limit {summary['limit_m_s2']:g}) by {summary['worst_train']} at {summary['worst_speed_km_h']:.0f} km/h; "
-          f"{summary['runs']} runs in {summary['wall_seconds']:.1f} s → {Path(args.out) / 'summary.json'}")
+          f"(limit {summary['limit_m_s2']:g}) by {summary['worst_train']} at {summary['worst_speed_kmh']:.0f} km/h; "
+          f"{summary['runs']} runs in {summary['wall_s']:.1f} s → {Path(args.out) / 'summary.json'}")
     return 0
 
 
@@ -119,8 +119,9 @@ def cmd_quake_map(args: argparse.Namespace) -> int:
                       workers=args.workers, progress=progress)
     finally:
         close()
-    print(f"{s['runs']} runs in {s['wall_seconds']:.0f} s; allowable speed [km/h] per PGA [m/s²]: "
-          f"{s['allowable_speed_km_h']} → {Path(args.out) / 'summary.json'}")
+    allowable = ", ".join(f"{r['pga_m_s2']:g}: {r['allowable_speed_kmh']}" for r in s["per_pga"])
+    print(f"{s['runs']} runs in {s['wall_s']:.0f} s; allowable speed [km/h] per PGA [m/s²]: "
+          f"{allowable} → {Path(args.out) / 'summary.json'}")
     return 0
 
 

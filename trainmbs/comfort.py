@@ -288,7 +288,8 @@ def evaluate_comfort(fs: float, *, vertical: Any = None, lateral: Any = None,
     if vertical is not None and lateral is not None and longitudinal is not None:
         mc = mean_comfort_nmv(longitudinal, lateral, vertical, fs, lim.rms_window, lim.percentile)
         ok = mc.n_mv < lim.nmv_limit
-        out["n_mv"] = {"value": mc.n_mv, "a_xp95": mc.a_xp95, "a_yp95": mc.a_yp95, "a_zp95": mc.a_zp95,
+        out["n_mv"] = {"value": mc.n_mv, "a_xp95_m_s2": mc.a_xp95, "a_yp95_m_s2": mc.a_yp95,
+                       "a_zp95_m_s2": mc.a_zp95,
                        "blocks": mc.blocks, "full_5min": mc.blocks >= 60, "limit": lim.nmv_limit,
                        "pass": ok, "grade": nmv_grade(mc.n_mv)}
         verdicts.append(ok)

@@ -13,10 +13,12 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import pandas as pd
 import xarray as xr
 
-from bridges.modal_basis import Line, ModalBasis
-from bridges.results import deck_accel_indices
+from bridges.modal_basis import Line, ModalBasis, mode_labels
+from bridges.results import deck_accel_indices, signed_peak
+from bridges.units import unit_suffix
 
 from .assembly import Model
 from .simulation import RawHistories
@@ -54,13 +56,13 @@ def contact_static(basis: ModalBasis, model: Model, s: np.ndarray, Q: np.ndarray
 @dataclass
 class LiftEvent:
     """A wheel off the rail: contact label, start time [s], duration [s], largest height [m] and
-    position along x at the start [m]."""
+    position along x at the start [m] (field names carry the unit, as in summary.json)."""
 
     contact: str
-    start: float
-    duration: float
-    height: float
-    position: float
+    start_s: float
+    duration_s: float
+    height_m: float
+    position_m: float
 
 
 def lift_events(raw: RawHistories, labels: list[str]) -> list[LiftEvent]:
@@ -93,18 +95,57 @@ def _safety(model: Model, raw: RawHistories, q_static: np.ndarray) -> dict[str, 
                     carbody_lateral=raw.car_acc[:, :, 1] if raw.car_acc.size else None)
 
 
+def _deck_variables(basis: ModalBasis, names: list[str], dyn: np.ndarray, crawl: np.ndarray,
+                    coords: dict[str, Any]) -> dict[str, Any]:
+    """Deck response histories split by quantity (``deck_displacement`` [m], ``deck_moment`` [N·m],
+    ``deck_reaction`` [N], …), each with its ``_static`` crawl, on a ``<kind>_response`` axis."""
+    out: dict[str, Any] = {}
+    for kind in dict.fromkeys(basis.responses[n].kind for n in names):
+        idx = [i for i, n in enumerate(names) if basis.responses[n].kind == kind]
+        dim, unit = f"{kind}_response", basis.responses[names[idx[0]]].unit
+        coords[dim] = [names[i] for i in idx]
+        out[f"deck_{kind}"] = (("time", dim), dyn[:, idx],
+                               {"units": unit, "long_name": f"deck {kind} (mode acceleration with the contact forces)"})
+        out[f"deck_{kind}_static"] = (("time", dim), crawl[:, idx],
+                                      {"units": unit, "long_name": f"static deck {kind} of the train crawling "
+                                                                   "with its static wheel loads"})
+    return out
+
+
+def _deck_summary(basis: ModalBasis, names: list[str], dyn: np.ndarray, crawl: np.ndarray,
+                  acc: np.ndarray) -> dict[str, Any]:
+    """Signed deck peaks (the value at the largest magnitude: sagging displacement negative,
+    sagging moment positive), grouped by unit (``peak_m``, ``peak_Nm``, ``peak_N``, and
+    ``peak_static_…``), the DAF of every response and the peak deck acceleration [m/s²]."""
+    peak_dyn, peak_stat = signed_peak(dyn), signed_peak(crawl)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        daf = np.abs(peak_dyn) / np.abs(peak_stat)
+    uz = [i for i, n in enumerate(names) if n.endswith(".uz")]
+    out: dict[str, Any] = {
+        "peak_displacement_m": float(peak_dyn[uz][np.argmax(np.abs(peak_dyn[uz]))]),
+        "peak_acceleration_m_s2": float(np.max(np.abs(acc))) if acc.size else 0.0,
+        "daf": {n: float(d) for n, d in zip(names, daf)}}
+    units = [unit_suffix(basis.responses[n].unit) for n in names]
+    for key, peaks in (("peak", peak_dyn), ("peak_static", peak_stat)):
+        for u in dict.fromkeys(units):
+            out[f"{key}_{u}"] = {n: float(p) for n, p, un in zip(names, peaks, units) if un == u}
+    return out
+
+
 def analyse(model: Model, raw: RawHistories, simulated: float) -> tuple[dict[str, Any], xr.Dataset]:
     """Summary numbers and the time-series dataset of a run."""
     basis = model.basis
     labels = [c.point.label for c in model.contacts]
-    summary: dict[str, Any] = {"status": raw.status, "simulated_seconds": float(raw.t[-1]) if len(raw.t) else 0.0,
-                               "wall_seconds": raw.wall_seconds, "steps": raw.steps}
-    summary["real_time_factor"] = summary["simulated_seconds"] / raw.wall_seconds if raw.wall_seconds > 0 else None
+    summary: dict[str, Any] = {"status": raw.status, "simulated_s": float(raw.t[-1]) if len(raw.t) else 0.0,
+                               "wall_s": raw.wall_seconds, "steps": raw.steps}
+    summary["real_time_factor"] = summary["simulated_s"] / raw.wall_seconds if raw.wall_seconds > 0 else None
     if raw.status != "completed":
         summary["stop_time_s"] = raw.stop_time
         summary["stop_cause"] = raw.cause
     if raw.status == "derailed":
-        summary["derailment"] = {"verdict": "derailed", **raw.extra.get("derailment", {})}
+        units = {"time": "time_s", "lift": "lift_m", "lateral": "lateral_m"}
+        summary["derailment"] = {"verdict": "derailed",
+                                 **{units.get(k, k): v for k, v in raw.extra.get("derailment", {}).items()}}
     coords = {"time": raw.t, "contact": labels}
     data: dict[str, Any] = {
         "Q": (("time", "contact"), raw.Q, {"units": "N", "long_name": "wheel–rail normal force, compression positive"}),
@@ -128,8 +169,8 @@ def analyse(model: Model, raw: RawHistories, simulated: float) -> tuple[dict[str
         qs = np.where(q_static > 0, q_static, np.nan)
         unloading = (qs - raw.Q.min(axis=0)) / qs
         k = int(np.nanargmax(unloading)) if np.any(np.isfinite(unloading)) else 0
-        summary["wheel_load_kN"] = {"static_min": float(np.nanmin(qs) / 1e3), "static_max": float(np.nanmax(qs) / 1e3),
-                                    "min": float(raw.Q.min() / 1e3), "max": float(raw.Q.max() / 1e3)}
+        summary["wheel_load_N"] = {"static_min": float(np.nanmin(qs)), "static_max": float(np.nanmax(qs)),
+                                   "min": float(raw.Q.min()), "max": float(raw.Q.max())}
         summary["wheel_unloading_max"] = {"dQ_over_Q": float(unloading[k]), "contact": labels[k],
                                           "time_s": float(raw.t[int(np.argmin(raw.Q[:, k]))])}
         events = lift_events(raw, labels)
@@ -167,29 +208,30 @@ def analyse(model: Model, raw: RawHistories, simulated: float) -> tuple[dict[str
         n = len(basis.frequencies)            # eigenmodes; Craig–Bampton constraint modes follow the supports
         dyn = quasi_static + (raw.q[:, :n] - forces[:, :n] / basis.omega**2) @ modal[:n] + raw.q[:, n:] @ modal[n:]
         crawl = contact_static(basis, model, raw.s, np.broadcast_to(raw.Q[0], raw.Q.shape), names)
-        coords["response"] = names
-        data["deck_response"] = (("time", "response"), dyn,
-                                 {"units": "m | N·m | N per response (see response_units)",
-                                  "long_name": "deck responses (mode acceleration with the contact forces)"})
-        data["deck_response_static"] = (("time", "response"), crawl,
-                                        {"long_name": "static responses of the train crawling with its static wheel loads"})
+        data.update(_deck_variables(basis, names, dyn, crawl, coords))
         acc = raw.qdd @ basis.shape_z()[deck_accel_indices(basis)].T
         data["deck_acceleration_max"] = (("time",), np.max(np.abs(acc), axis=1),
                                          {"units": "m/s²", "long_name": "largest |vertical deck acceleration| over the deck"})
+        coords["mode"] = ("mode", np.arange(1, basis.n_modes + 1), {"long_name": "mode number"})
+        coords["mode_label"] = ("mode", mode_labels(basis), {"long_name": "dominant deck motion of the mode"})
+        coords["frequency"] = ("mode", np.r_[basis.frequencies, np.full(basis.n_modes - len(basis.frequencies), np.nan)],
+                               {"units": "Hz", "long_name": "natural frequency (NaN: Craig–Bampton constraint mode)"})
         data["modal_coordinates"] = (("time", "mode"), raw.q, {"units": "m·√kg", "long_name": "bridge modal coordinates"})
-        peak_dyn, peak_stat = np.max(np.abs(dyn), axis=0), np.max(np.abs(crawl), axis=0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            daf = peak_dyn / peak_stat
-        uz = [n for n in names if n.endswith(".uz")]
-        summary["deck"] = {
-            "peak_displacement_m": float(max(np.max(np.abs(dyn[:, names.index(n)])) for n in uz)),
-            "peak_acceleration_m_s2": float(np.max(np.abs(acc))) if acc.size else 0.0,
-            "daf": {n: float(d) for n, d in zip(names, daf)},
-            "peak": {n: float(d) for n, d in zip(names, peak_dyn)},
-            "peak_static": {n: float(d) for n, d in zip(names, peak_stat)},
-            "response_units": {n: basis.responses[n].unit for n in names},
-        }
+        summary["deck"] = _deck_summary(basis, names, dyn, crawl, acc)
     ds = xr.Dataset({k: (v[0], v[1], v[2]) for k, v in data.items()}, coords=coords)
     ds["time"].attrs["units"] = "s"
+    for v in ds.data_vars.values():             # h5netcdf: gzip level 4 (≈ 3× smaller histories)
+        v.encoding.update(zlib=True, complevel=4)
     ds.attrs["description"] = "trainmbs train run time series; SI units, x along the track, z up"
     return summary, ds
+
+
+def response_frame(ds: xr.Dataset) -> pd.DataFrame:
+    """The deck histories of a run's dataset as a table like :meth:`MovingLoadResult.to_frame`
+    (``time_s``, displacements [m] and their ``.static`` crawl, ``deck_acceleration_max_m_s2``)."""
+    cols: dict[str, np.ndarray] = {"time_s": ds["time"].values}
+    for name in ds["displacement_response"].values:
+        cols[str(name)] = ds["deck_displacement"].sel(displacement_response=name).values
+        cols[f"{name}.static"] = ds["deck_displacement_static"].sel(displacement_response=name).values
+    cols["deck_acceleration_max_m_s2"] = ds["deck_acceleration_max"].values
+    return pd.DataFrame(cols)

@@ -5,6 +5,7 @@ speed below which every cell is safe) and the idle-train stability (speed 0) vs 
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -17,6 +18,24 @@ import pandas as pd
 from bridges.errors import DefinitionError, SolverError
 
 from .scenario import Scenario, load_scenario
+
+
+def governing_criterion(status: str, safety: dict[str, Any]) -> str | None:
+    """The criterion that makes a cell unsafe: the run's status if it did not complete ("derailed",
+    "stopped"), else the failed running-safety check with the largest value/limit (event checks —
+    wheel lift, flange climb — first, as they have no ratio); None for a safe cell."""
+    if status != "completed":
+        return status
+    failed = {k: v for k, v in safety.items() if isinstance(v, dict) and v.get("pass") is False}
+    if not failed:
+        return None
+
+    def severity(item: tuple[str, dict[str, Any]]) -> float:
+        v = item[1]
+        if v.get("value") is None or not v.get("limit"):
+            return math.inf
+        return float(v["value"]) / float(v["limit"])
+    return max(failed.items(), key=severity)[0]
 
 
 def _cell(args: tuple) -> dict[str, Any]:
@@ -41,27 +60,28 @@ def _cell(args: tuple) -> dict[str, Any]:
         status = s["status"]
         rs = s.get("running_safety", {})
         # a criterion that cannot be formed (e.g. the 2 m sliding mean of an idle train) does not fail
-        verdicts = [v["pass"] for v in rs.values() if isinstance(v, dict) and "pass" in v]
-        safe = status == "completed" and all(p is not False for p in verdicts)
-        return {"pga_m_s2": pga, "speed_km_h": speed_kmh, "status": status, "safe": safe,
+        governing = governing_criterion(status, rs)
+        return {"pga_m_s2": pga, "speed_kmh": speed_kmh, "status": status, "safe": governing is None,
+                "governing": governing,
                 "yq_2m": (rs.get("derailment_quotient_2m") or {}).get("value"),
                 "dq_q": (rs.get("wheel_unloading") or {}).get("value"),
                 "lift_events": s.get("wheel_lift_count", 0), "wall_s": time.perf_counter() - t0}
     except SolverError as exc:
-        return {"pga_m_s2": pga, "speed_km_h": speed_kmh, "status": "stopped", "safe": False, "yq_2m": None,
+        return {"pga_m_s2": pga, "speed_kmh": speed_kmh, "status": "stopped", "safe": False,
+                "governing": "stopped", "yq_2m": None,
                 "dq_q": None, "lift_events": None, "wall_s": time.perf_counter() - t0, "cause": exc.cause}
 
 
 def allowable_speeds(table: pd.DataFrame) -> pd.DataFrame:
     """Per PGA: the largest grid speed up to which every speed is safe (NaN if none)."""
     rows = []
-    for pga, grp in table.sort_values("speed_km_h").groupby("pga_m_s2"):
+    for pga, grp in table.sort_values("speed_kmh").groupby("pga_m_s2"):
         ok = np.nan
-        for v, safe in zip(grp["speed_km_h"], grp["safe"]):
+        for v, safe in zip(grp["speed_kmh"], grp["safe"]):
             if not safe:
                 break
             ok = v
-        rows.append({"pga_m_s2": pga, "allowable_speed_km_h": ok})
+        rows.append({"pga_m_s2": pga, "allowable_speed_kmh": ok})
     return pd.DataFrame(rows)
 
 
@@ -106,11 +126,11 @@ def quake_map(scenario: str | Path | Scenario | None, out: str | Path, pgas: lis
     allow.to_csv(out / "allowable_speed.csv", index=False)
     from viz.plots import plot_quake_map
     plot_quake_map(table, allow, out / "quake_map.png", f"{sc.name}: earthquake running safety")
-    idle = table[table["speed_km_h"] == 0]
-    summary = {"runs": len(table), "wall_seconds": time.perf_counter() - t0,
-               "allowable_speed_km_h": {f"{r.pga_m_s2:g}": (None if np.isnan(r.allowable_speed_km_h) else r.allowable_speed_km_h)
-                                        for r in allow.itertuples()},
-               "idle_train_safe": {f"{r.pga_m_s2:g}": bool(r.safe) for r in idle.itertuples()},
+    idle = {r.pga_m_s2: bool(r.safe) for r in table[table["speed_kmh"] == 0].itertuples()}
+    summary = {"runs": len(table), "wall_s": time.perf_counter() - t0,
+               "per_pga": [{"pga_m_s2": r.pga_m_s2,
+                            "allowable_speed_kmh": None if np.isnan(r.allowable_speed_kmh) else r.allowable_speed_kmh,
+                            "idle_train_safe": idle.get(r.pga_m_s2)} for r in allow.itertuples()],
                "files": ["quake_map.csv", "allowable_speed.csv", "quake_map.png"]}
     from .runner import write_json
     write_json(summary, out / "summary.json")

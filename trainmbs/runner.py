@@ -18,9 +18,9 @@ import pandas as pd
 from bridges import build_basis
 from bridges.dynamic_check import SweepResult, run_sweep, solve
 from bridges.moving_loads import MovingLoadCase
-from bridges.modal_basis import ModalBasis
+from bridges.modal_basis import ModalBasis, mode_labels
 from bridges.results import MovingLoadResult
-from bridges.schema import to_mapping
+from bridges.units import labelled_mapping, snap_zeros
 
 from .scenario import Scenario, load_scenario
 
@@ -36,14 +36,15 @@ def write_table(frame: pd.DataFrame, out: Path, stem: str, fmt: str) -> Path:
 
 
 def write_json(data: dict[str, Any], path: Path) -> Path:
-    """Write ``data`` as indented JSON (numpy scalars converted)."""
+    """Write ``data`` as indented JSON (numpy scalars converted, round-off noise written as exact
+    zeros: :func:`bridges.units.snap_zeros`)."""
     def default(o: Any) -> Any:
         if isinstance(o, np.generic):
             return o.item()
         if isinstance(o, np.ndarray):
             return o.tolist()
         return str(o)
-    path.write_text(json.dumps(data, indent=2, default=default))
+    path.write_text(json.dumps(snap_zeros(data), indent=2, default=default))
     return path
 
 
@@ -93,17 +94,24 @@ def run_moving_load(scenario: str | Path | Scenario | None, out: str | Path,
     table = write_table(frame, out, "results", sc.output.format)
     simulated = float(res.times[-1]) if res.times is not None else 0.0
     summary = {"scenario": sc.name, "bridge": sc.bridge.name, **res.summary(),
-               "frequencies_hz": [float(f) for f in basis.frequencies],
+               "frequencies_hz": [float(f) for f in basis.frequencies], "mode_labels": mode_labels(basis),
                "damping_ratios": [float(z) for z in basis.damping_ratios],
-               "basis_build_seconds": t_build, "simulated_seconds": simulated, "wall_seconds": wall,
+               "basis_build_s": t_build, "simulated_s": simulated, "wall_s": wall,
                "real_time_factor": simulated / wall if wall > 0 else None,
                "files": {"table": table.name}, "variables": _variables(frame)}
     if sc.output.plots:
         from viz.plots import plot_run
         summary["files"]["plot"] = plot_run(frame, out / "response.png",
-                                            f"{train.name} at {ml.speed_kmh:g} km/h — {sc.bridge.name}").name
+                                            f"{train.name} at {ml.speed_kmh:g} km/h — {sc.bridge.name}",
+                                            *_deck_limit(sc)).name
     write_json(summary, out / "summary.json")
     return summary
+
+
+def _deck_limit(sc: Scenario) -> tuple[float, str]:
+    """EN 1990 A2.4.4.2.1 deck-acceleration limit [m/s²] of the scenario's track type ([sweep])."""
+    from bridges.en1991 import acceleration_limit
+    return acceleration_limit(sc.sweep.track_type), sc.sweep.track_type
 
 
 def _variables(frame: pd.DataFrame) -> dict[str, str]:
@@ -138,12 +146,14 @@ def run_sweep_scenario(scenario: str | Path | Scenario | None, out: str | Path,
                     solver=solver or sw.solver, dt=sw.dt, tail=sw.tail,
                     workers=workers if workers is not None else (sw.workers or None), progress=progress)
     table = write_table(res.table, out, "sweep", sc.output.format)
-    summary = {"scenario": sc.name, "bridge": sc.bridge.name, **res.summary(), "basis_build_seconds": t_build,
-               "files": {"table": table.name}, "bridge_definition": to_mapping(sc.bridge)}
+    summary = {"scenario": sc.name, "bridge": sc.bridge.name, **res.summary(), "mode_labels": mode_labels(basis),
+               "design_speed_kmh": sw.design_speed_kmh, "basis_build_s": t_build,
+               "files": {"table": table.name}, "bridge_definition": labelled_mapping(sc.bridge)}
     if sc.output.plots:
         from viz.plots import plot_envelope
         summary["files"]["plot"] = plot_envelope(res.table, res.limit, out / "envelope.png",
-                                                 f"EN 1991-2 dynamic check — {sc.bridge.name}").name
+                                                 f"EN 1991-2 dynamic check — {sc.bridge.name}",
+                                                 design_speed_kmh=sw.design_speed_kmh).name
     write_json(summary, out / "summary.json")
     return res, summary
 
@@ -197,10 +207,10 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
     ds.to_netcdf(out / "timeseries.nc", engine="h5netcdf")
     summary = {"scenario": sc.name, "bridge": sc.bridge.name,
                "trains": [{"cars": [c.name for c in tr.cars], "track": tr.track, "direction": tr.direction,
-                           "speed_km_h": float(tr.profile.speed * 3.6), "profile": tr.profile.kind}
+                           "speed_kmh": float(tr.profile.speed * 3.6), "profile": tr.profile.kind}
                           for tr in trains],
                "frequencies_hz": [float(f) for f in basis.frequencies], "modes": basis.n_modes,
-               "basis_build_seconds": t_build, "assembly_seconds": t_assembly, **summary,
+               "mode_labels": mode_labels(basis), "basis_build_s": t_build, "assembly_s": t_assembly, **summary,
                "earthquake": ({"kind": sc.earthquake.kind, "start_s": drive.t_start,
                                "pga_m_s2": [float(v) for v in drive.pga]}
                               if drive is not None else {"kind": "none"}),
@@ -208,6 +218,14 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
                                 "files": [f"irregularity_track{k}.csv" for k in profiles]},
                "files": {"timeseries": "timeseries.nc", **({"recording": "recording.rrd"} if rec_path else {})},
                "variables": {k: dict(v.attrs) for k, v in ds.data_vars.items()}}
+    if sc.output.plots and "deck_displacement" in ds:
+        from viz.plots import plot_run
+
+        from .metrics import response_frame
+        speeds = ", ".join(f"{tr['speed_kmh']:g}" for tr in summary["trains"])
+        summary["files"]["plot"] = plot_run(response_frame(ds), out / "response.png",
+                                            f"{sc.name}: trains at {speeds} km/h — {sc.bridge.name}",
+                                            *_deck_limit(sc)).name
     write_json(summary, out / "summary.json")
     if raw.status == "stopped":
         raise SolverError(raw.stop_time, f"{raw.cause}; results up to then are in {out}")

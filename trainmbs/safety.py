@@ -22,7 +22,8 @@ from typing import Any, Sequence
 import numpy as np
 
 from bridges.errors import DefinitionError
-from bridges.schema import check, from_mapping, load_toml, spec, to_mapping
+from bridges.schema import check, from_mapping, load_toml, spec
+from bridges.units import labelled_mapping
 
 
 @dataclass(frozen=True)
@@ -228,6 +229,7 @@ def evaluate(t: Any, Y: Any, Q: Any, Q_static: Any, *, s: Any = None, speed: Any
     Criteria: (Y/Q)_2m and ΔQ/Q (EN 14363, TB 10621), H_2m vs Prud'homme, wheel lift, flange climb
     (|Y/Q| above Nadal for ≥ ``flange_climb_duration``), car-body peak accelerations.
     A verdict's ``pass`` is null when no value could be formed (e.g. run shorter than the window).
+    Keys carry their unit (bridges.units): forces ``_N``, intervals ``_s``, accelerations ``_m_s2``.
     """
     lim = limits if limits is not None else _default_limits()
     t = np.asarray(t, float)
@@ -259,12 +261,12 @@ def evaluate(t: Any, Y: Any, Q: Any, Q_static: Any, *, s: Any = None, speed: Any
         wheels.append({"label": lab, "yq_max": _num(_nanmax_abs(yq[:, i])),
                        "yq_2m_max": _num(_nanmax_abs(yq2[:, i])),
                        "dq_q_max": _num(np.nanmax(dq[:, i])),
-                       "lift": [[a, b] for a, b in lifts], "flange_climb": [[a, b] for a, b in climbs]})
-    out: dict[str, Any] = {"limits": to_mapping(lim), "nadal_limit": nadal, "wheels": wheels}
+                       "lift_s": [[a, b] for a, b in lifts], "flange_climb_s": [[a, b] for a, b in climbs]})
+    out: dict[str, Any] = {"limits": labelled_mapping(lim), "nadal_limit": nadal, "wheels": wheels}
     out["derailment_quotient_2m"] = _verdict(_nanmax_abs(yq2), lim.derailment_quotient)
     out["wheel_unloading"] = _verdict(float(np.nanmax(dq)), lim.wheel_unloading)
-    n_lift = sum(len(w["lift"]) for w in wheels)
-    n_climb = sum(len(w["flange_climb"]) for w in wheels)
+    n_lift = sum(len(w["lift_s"]) for w in wheels)
+    n_climb = sum(len(w["flange_climb_s"]) for w in wheels)
     out["wheel_lift"] = {"events": n_lift, "pass": n_lift == 0}
     out["flange_climb"] = {"events": n_climb, "limit": nadal, "pass": n_climb == 0}
 
@@ -278,8 +280,8 @@ def evaluate(t: Any, Y: Any, Q: Any, Q_static: Any, *, s: Any = None, speed: Any
             H2 = sliding_mean_distance(H, sa, lim.sliding_window)
             hlim = prudhomme_limit(p0, lim.lateral_force_factor)
             h2 = _nanmax_abs(H2)
-            ax_out.append({"wheels": [labels[il], labels[ir]], "P0": p0, "H_max": _num(_nanmax_abs(H)),
-                           "H_2m_max": _num(h2), "H_limit": hlim, "ratio": _num(h2 / hlim)})
+            ax_out.append({"wheels": [labels[il], labels[ir]], "P0_N": p0, "H_max_N": _num(_nanmax_abs(H)),
+                           "H_2m_max_N": _num(h2), "H_limit_N": hlim, "ratio": _num(h2 / hlim)})
             if math.isfinite(h2):
                 worst = max(worst, h2 / hlim)
         out["axles"] = ax_out
@@ -289,8 +291,8 @@ def evaluate(t: Any, Y: Any, Q: Any, Q_static: Any, *, s: Any = None, speed: Any
     checks = ["derailment_quotient_2m", "wheel_unloading", "wheel_lift", "flange_climb"]
     if axles:
         checks.append("lateral_force_2m")
-    for key, acc, limit in (("carbody_vertical", carbody_vertical, lim.carbody_vertical),
-                            ("carbody_lateral", carbody_lateral, lim.carbody_lateral)):
+    for key, acc, limit in (("carbody_vertical_m_s2", carbody_vertical, lim.carbody_vertical),
+                            ("carbody_lateral_m_s2", carbody_lateral, lim.carbody_lateral)):
         if acc is not None:
             out[key] = _verdict(_nanmax_abs(np.asarray(acc, float)), limit)
             checks.append(key)
