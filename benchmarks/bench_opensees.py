@@ -174,7 +174,7 @@ def ours(basis, trains, speeds_ms, dt=0.0):
     run_sweep(basis, trains[:1], speeds_ms[:1], workers=1, dt=dt)  # warm-up
     sw = run_sweep(basis, trains, speeds_ms, workers=1, dt=dt)
     t = sw.table
-    return {(r.train, round(r.speed_km_h, 6)): r.peak_deck_acceleration_m_s2 for r in t.itertuples()}, sw.wall_seconds
+    return {(r.train, round(r.speed_kmh, 6)): r.peak_deck_acceleration_m_s2 for r in t.itertuples()}, sw.wall_seconds
 
 
 def compare(a: dict, b: dict, label: str, per_speed: bool = False):

@@ -82,10 +82,10 @@ def main() -> None:
           f"{'MET' if min(walls) <= 10 else 'NOT MET'}")
     summ = sw.summary()
     print(f"  peak deck acceleration {summ['peak_deck_acceleration_m_s2']:.3f} m/s2 ({summ['worst_train']} at "
-          f"{summ['worst_speed_km_h']:.0f} km/h), limit {summ['limit_m_s2']} m/s2, passed={summ['passed']}")
+          f"{summ['worst_speed_kmh']:.0f} km/h), limit {summ['limit_m_s2']} m/s2, passed={summ['passed']}")
     env = sw.envelope()
     print("  envelope (every 4th speed): " + ", ".join(
-        f"{r.speed_km_h:.0f}:{r.peak_deck_acceleration_m_s2:.2f}" for r in env.iloc[::4].itertuples()))
+        f"{r.speed_kmh:.0f}:{r.peak_deck_acceleration_m_s2:.2f}" for r in env.iloc[::4].itertuples()))
     print()
     if args.no_exudyn:
         return
@@ -118,21 +118,21 @@ def main() -> None:
           f"{(w / len(ex)) / (min(walls) / len(modal)):.0f}x; full sweep: ~{full_est / min(walls):.0f}x")
 
     # --- agreement -----------------------------------------------------------------------------
-    key = ["train", "speed_km_h"]
-    m = modal.assign(speed_km_h=modal.speed_km_h.round(6))
-    e = ex.assign(speed_km_h=ex.speed_km_h.round(6))
-    j = e[key + [ACC, "span0.mid.uz.peak_dynamic"]].merge(m[key + [ACC, "span0.mid.uz.peak_dynamic"]],
+    key = ["train", "speed_kmh"]
+    m = modal.assign(speed_kmh=modal.speed_kmh.round(6))
+    e = ex.assign(speed_kmh=ex.speed_kmh.round(6))
+    j = e[key + [ACC, "span0.mid.uz.peak_dynamic_m"]].merge(m[key + [ACC, "span0.mid.uz.peak_dynamic_m"]],
                                                           on=key, suffixes=("_ex", "_mo"))
     rel = (j[f"{ACC}_ex"] / j[f"{ACC}_mo"] - 1.0).abs()
     reld = (j["span0.mid.uz.peak_dynamic_ex"] / j["span0.mid.uz.peak_dynamic_mo"] - 1.0).abs()
     k = int(rel.idxmax())
     print(f"  agreement over {len(j)} runs: peak deck acceleration max |rel. diff| = {rel.max() * 100:.3f} % "
-          f"({j.train[k]} at {j.speed_km_h[k]:.0f} km/h: {j[f'{ACC}_ex'][k]:.4f} vs {j[f'{ACC}_mo'][k]:.4f} m/s2), "
+          f"({j.train[k]} at {j.speed_kmh[k]:.0f} km/h: {j[f'{ACC}_ex'][k]:.4f} vs {j[f'{ACC}_mo'][k]:.4f} m/s2), "
           f"median {rel.median() * 100:.3f} %; midspan deflection max {reld.max() * 100:.3f} %")
-    ee, me = e.groupby("speed_km_h")[ACC].max(), m.groupby("speed_km_h")[ACC].max().loc[e.speed_km_h.unique()]
+    ee, me = e.groupby("speed_kmh")[ACC].max(), m.groupby("speed_kmh")[ACC].max().loc[e.speed_kmh.unique()]
     print(f"  envelope (max over the Exudyn trains' runs per speed vs modal over ALL trains) is not like-for-like "
           f"unless all trains ran; like-for-like envelope max |rel. diff| = "
-          f"{(j.groupby('speed_km_h')[f'{ACC}_ex'].max() / j.groupby('speed_km_h')[f'{ACC}_mo'].max() - 1).abs().max() * 100:.3f} %")
+          f"{(j.groupby('speed_kmh')[f'{ACC}_ex'].max() / j.groupby('speed_kmh')[f'{ACC}_mo'].max() - 1).abs().max() * 100:.3f} %")
 
 
 if __name__ == "__main__":

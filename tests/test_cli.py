@@ -46,10 +46,10 @@ def test_run_writes_summary_table_and_plot(tmp_path):
     s = json.loads((out / "summary.json").read_text())
     table = pd.read_csv(out / "results.csv")
     assert (out / "response.png").stat().st_size > 1000
-    assert s["train"] == "HSLM-A1" and s["speed_km_h"] == pytest.approx(200.0)
+    assert s["train"] == "HSLM-A1" and s["speed_kmh"] == pytest.approx(200.0)
     assert s["peak_deck_acceleration_m_s2"] > 0
     # the table holds the histories behind the summary's peaks
-    assert abs(table["span0.mid.uz"]).max() == pytest.approx(s["span0.mid.uz.peak_dynamic"], rel=1e-9)
+    assert abs(table["span0.mid.uz"]).max() == pytest.approx(-s["span0.mid.uz.peak_dynamic_m"], rel=1e-9)
     assert "span0.mid.uz" in s["variables"] and s["real_time_factor"] > 0
     # the requested deck point at midspan equals the midspan response up to the quasi-static
     # truncation of 4 modes (two vertical ones), which the mode-acceleration response avoids: ≈ 2 %
@@ -69,7 +69,7 @@ def test_csv_train_relative_to_scenario(tmp_path):
     # lever rule: rear axle over the bearing, front axle 3 m in: R = P + P·(1 − 3/12) = 350 kN;
     # axle positions are sampled every v·dt ≈ 5 cm, so the sampled peak may miss the support by up
     # to one step: P·ds/L/R ≈ 2e-3 at most
-    assert s["span0.start.Rz.peak_static"] == pytest.approx(3.5e5, rel=2e-3)
+    assert s["span0.start.Rz.peak_static_N"] == pytest.approx(3.5e5, rel=2e-3)
 
 
 def test_sweep_writes_envelope(tmp_path):

@@ -31,7 +31,7 @@ def test_synthetic_quake_run_reports_the_motion_and_the_train_rides_it(tmp_path)
     assert s["status"] == "completed" and s["earthquake"]["kind"] == "synthetic"
     assert max(s["earthquake"]["pga_m_s2"][:2]) == pytest.approx(2.0, rel=1e-3)     # exact scaling
     # the quake loads the wheels: the loads vary, the safety verdicts are evaluated
-    assert s["wheel_load_kN"]["max"] > 1.02 * s["wheel_load_kN"]["static_max"]
+    assert s["wheel_load_N"]["max"] > 1.02 * s["wheel_load_N"]["static_max"]
     assert "passed" in s["running_safety"]
 
 
@@ -55,7 +55,7 @@ def test_strong_vertical_shaking_ends_the_run_with_a_derailment_verdict(tmp_path
     sc = scenario(kind="csv", file=str(p))
     s = run_trains(sc, tmp_path / "o")
     assert s["status"] == "derailed"
-    assert s["derailment"]["lift"] > 0.028 and 0.0 < s["derailment"]["time"] < 2.0
+    assert s["derailment"]["lift_m"] > 0.028 and 0.0 < s["derailment"]["time_s"] < 2.0
     assert s["wheel_lift_count"] > 0
     assert (tmp_path / "o" / "timeseries.nc").exists()
 
@@ -98,9 +98,10 @@ def test_quake_map_grid_allowable_speeds_and_idle_train(tmp_path):
     assert len(t) == 4
     assert t[t.pga_m_s2 == 1.0]["safe"].all()
     assert not t[t.pga_m_s2 == 20.0]["safe"].any()
+    assert t[t.pga_m_s2 == 20.0]["governing"].notna().all() and t[t.pga_m_s2 == 1.0]["governing"].isna().all()
     s = json.loads((out / "summary.json").read_text())
-    assert s["allowable_speed_km_h"]["1"] == 36.0 and s["allowable_speed_km_h"]["20"] is None
-    assert s["idle_train_safe"] == {"1": True, "20": False}
+    assert s["per_pga"] == [{"pga_m_s2": 1.0, "allowable_speed_kmh": 36.0, "idle_train_safe": True},
+                            {"pga_m_s2": 20.0, "allowable_speed_kmh": None, "idle_train_safe": False}]
     assert (out / "quake_map.png").stat().st_size > 1000
 
 
@@ -132,7 +133,7 @@ def test_craig_bampton_bridge_train_run_matches_support_fixed_basis(tmp_path):
     fixed = run_trains(scenario_from_mapping(d), tmp_path / "fixed")
     d["bridge"]["modes"] = {"count": 6, "method": "craig_bampton"}
     cb = run_trains(scenario_from_mapping(d), tmp_path / "cb")
-    a, b = fixed["deck"]["peak"]["span0.mid.uz"], cb["deck"]["peak"]["span0.mid.uz"]
+    a, b = fixed["deck"]["peak_m"]["span0.mid.uz"], cb["deck"]["peak_m"]["span0.mid.uz"]
     assert b == pytest.approx(a, rel=0.01)
     d["earthquake"] = {"kind": "synthetic", "pga": 1.0, "duration": 2.0, "t1": 0.2, "t2": 1.0, "c": 1.0,
                        "wave_speed": 300.0, "components": [0.0, 1.0, 0.5]}
@@ -206,12 +207,12 @@ def test_strong_lateral_quake_derails_the_car_with_a_clean_verdict(tmp_path):
     finite and fail (flange climb or wheel lift), the files are written. (0.6 g gives flange climbs
     and wheel lifts that the car survives.)"""
     s = _lateral_quake(tmp_path, 10.0)
-    assert s["status"] == "derailed" and 0.5 < s["derailment"]["time"] < 2.0
+    assert s["status"] == "derailed" and 0.5 < s["derailment"]["time_s"] < 2.0
     # the wheel is off the rail: its flange tip past the rail crown sideways (45 mm), or the wheel
     # lifted above the flange height (28 mm) — which of the two a violent event reaches first
     # depends on the details of the last steps
     d = s["derailment"]
-    assert abs(d["lateral"]) > 0.04 or d["lift"] > 0.028
+    assert abs(d["lateral_m"]) > 0.04 or d["lift_m"] > 0.028
     # flange impacts of the thrown wheelsets reach ~1 MN: a 1.8 t wheelset hitting the flank
     # (contact stiffness ~1e10 N/m) at 0.25 m/s sideways peaks at v·√(k·m) ≈ 1 MN
     _finite_safety(s, h_limit=5e6)

@@ -67,8 +67,8 @@ def test_interaction_lowers_the_resonant_peak_compared_with_moving_forces(basis)
     case = MovingLoadCase(tuple(axles[0] - axles), tuple(loads), v, dt=1e-3, tail=0.2)
     mf = solve_modal(basis, case)
     peak_mf = mf.peak_dynamic[mf.names.index("span0.mid.uz")]
-    peak_vbi = s["deck"]["peak"]["span0.mid.uz"]
-    static = s["deck"]["peak_static"]["span0.mid.uz"]
+    peak_vbi = -s["deck"]["peak_m"]["span0.mid.uz"]             # signed: sagging is negative
+    static = -s["deck"]["peak_static_m"]["span0.mid.uz"]
     assert peak_vbi < peak_mf
     assert peak_mf > 1.2 * static                            # it is a resonance case
     # and the moving-force static peak equals the interaction's crawl value (same loads)
@@ -81,8 +81,8 @@ def test_opposite_directions_mirror_each_other(basis):
     v = 40.0
     _, rf, sf, dsf = vbi(basis, ["ICE3-MOTOR"], v, direction=1, start=-1.0)
     _, rb, sb, dsb = vbi(basis, ["ICE3-MOTOR"], v, direction=-1, start=SPAN + 1.0)
-    wf = dsf["deck_response"].sel(response="span0.mid.uz").values
-    wb = dsb["deck_response"].sel(response="span0.mid.uz").values
+    wf = dsf["deck_displacement"].sel(displacement_response="span0.mid.uz").values
+    wb = dsb["deck_displacement"].sel(displacement_response="span0.mid.uz").values
     n = min(len(wf), len(wb))
     # the same physics up to the time step (identical grids): 0.1 % of the peak
     assert np.max(np.abs(wf[:n] - wb[:n])) < 1e-3 * np.max(np.abs(wf))
@@ -122,7 +122,7 @@ def test_runner_writes_summary_timeseries_and_recording(tmp_path):
     assert s["real_time_factor"] > 0 and s["modes"] == 4
     ds = xr.open_dataset(out / "timeseries.nc", engine="h5netcdf")
     assert ds["Q"].attrs["units"] == "N"
-    assert float(ds["Q"].max()) / 1e3 == pytest.approx(s["wheel_load_kN"]["max"], rel=1e-9)
+    assert float(ds["Q"].max()) == pytest.approx(s["wheel_load_N"]["max"], rel=1e-9)
     assert ds.sizes["contact"] == 16 and ds.sizes["car"] == 2
     # the recording: wheel-load series and body transforms, on sim_time
     reader = RrdReader(str(out / "recording.rrd"))
@@ -174,7 +174,7 @@ def test_solver_failure_keeps_results_and_reports_time(tmp_path, monkeypatch):
         run_trains(p, tmp_path / "out")
     assert 0.04 < exc.value.time < 0.1 and "injected divergence" in str(exc.value)
     s = json.loads((tmp_path / "out" / "summary.json").read_text())
-    assert s["status"] == "stopped" and 0.04 < s["simulated_seconds"] < 0.1
+    assert s["status"] == "stopped" and 0.04 < s["simulated_s"] < 0.1
     assert (tmp_path / "out" / "timeseries.nc").exists() and (tmp_path / "out" / "recording.rrd").exists()
 
 

@@ -2,13 +2,13 @@
 each component's sample PSD with its target spectrum (Welch, one-sided)."""
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from bridges.errors import DefinitionError
+from bridges.units import labelled_mapping
 from irregularities import build, sample_psd
 from irregularities.profiles import ifft_profile, spectral_representation
 from irregularities.config import SEED_STREAM
@@ -48,4 +48,4 @@ def generate(scenario: str | Path | Scenario | None, out: str | Path, length: fl
     plot_psd(curves, out / "irregularity_psd.png",
              f"{cfg.spectrum} {'class ' + str(cfg.track_class) if cfg.spectrum == 'fra' else cfg.level or ''} — seed {cfg.seed}")
     return {"length_m": length, "dx_m": cfg.dx, "rms": rms, "files": ["irregularity.csv", "irregularity_psd.png"],
-            "config": dataclasses.asdict(cfg)}
+            "config": labelled_mapping(cfg)}

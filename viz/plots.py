@@ -140,7 +140,8 @@ def figure_quake_map(table: pd.DataFrame, allowable: pd.DataFrame, title: str = 
             ax.annotate(CRITERION_MARKS.get(crit, crit), (row.speed_kmh, row.pga_m_s2), xytext=(5, 4),
                         textcoords="offset points", fontsize=7, color="tab:red")
     allow = allowable.sort_values("pga_m_s2")
-    ax.plot(allow["allowable_speed_kmh"], allow["pga_m_s2"], "k-", marker="D", ms=6, lw=1.5, label="allowable speed")
+    ax.plot(allow["allowable_speed_kmh"], allow["pga_m_s2"], "k-", marker="D", ms=8, mfc="none", mew=1.5, lw=1.5,
+            label="allowable speed")
     ax.set_xlabel("train speed [km/h]")
     ax.set_ylabel("peak ground acceleration [m/s²]")
     ax.margins(0.12)
