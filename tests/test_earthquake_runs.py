@@ -182,7 +182,7 @@ def _finite_safety(s: dict, h_limit: float = 1e6) -> None:
     """Finite safety results and axle forces H below ``h_limit`` [N] (a blown-up state gives orders
     of magnitude more)."""
     rs = s["running_safety"]
-    assert all(np.isfinite(a["H_max"]) and a["H_max"] < h_limit for a in rs["axles"])
+    assert all(np.isfinite(a["H_max_N"]) and a["H_max_N"] < h_limit for a in rs["axles"])
     assert np.isfinite(rs["derailment_quotient_2m"]["value"])
 
 
@@ -198,7 +198,7 @@ def test_lateral_quake_safety_comes_from_the_wheels_own_contact_forces(tmp_path)
     _finite_safety(s)
     rs = s["running_safety"]
     assert rs["derailment_quotient_2m"]["value"] > 0.1
-    assert max(a["H_max"] for a in rs["axles"]) > 10e3
+    assert max(a["H_max_N"] for a in rs["axles"]) > 10e3
 
 
 def test_strong_lateral_quake_derails_the_car_with_a_clean_verdict(tmp_path):
