@@ -9,6 +9,7 @@ from bridges import BridgeDefinition, Damping, Material, ModeSelection, Section,
 from bridges.beam_model import build_beam_basis
 from bridges.modal_basis import mode_labels
 from test_beam_frequencies import timoshenko_ss
+from test_train_bridge import SCENARIO
 
 BOX = Section(shape="box", width=4.0, height=2.4, web_thickness=0.4, flange_thickness=0.4)
 CONCRETE = Material(E=34e9, nu=0.2, rho=2500.0)
@@ -92,23 +93,9 @@ def test_snap_zeros_uses_the_scale_of_each_unit():
                    "peak_Nm": {"span0.mid.Mx": 0.0, "span0.mid.My": 2.3e6}, "lift_s": [[1e-3, 0.5]]}
 
 
-RUN = """
-name = "units"
-[bridge]
-spans = [12.0]
-[bridge.section]
-width = 4.0
-height = 1.6
-[bridge.modes]
-count = 4
-[[trains]]
-cars = ["ICE3-TRAILER"]
-speed_kmh = 250.0
-[run]
-duration = 0.4
-[output]
-recording = false
-"""
+# the runner scenario of test_train_bridge, shortened to 0.4 s on a 12 m span, without recording
+RUN = (SCENARIO.replace("spans = [20.0]", "spans = [12.0]").replace("tail = 0.1", "duration = 0.4")
+       .replace("recording = true", "recording = false"))
 
 
 @pytest.fixture(scope="module")
