@@ -26,10 +26,12 @@ def test_mode_labels_follow_the_closed_form_families():
     assert len(labels) == b.n_modes
     E, G, rho, L, A = CONCRETE.E, CONCRETE.G, CONCRETE.rho, 30.0, BOX.area
     ay, az = BOX.shear_areas
-    bending = [timoshenko_ss(E, G, rho, A, BOX.inertia_y, az, L), timoshenko_ss(E, G, rho, A, BOX.inertia_y, az, L, n=2),
+    bending = [timoshenko_ss(E, G, rho, A, BOX.inertia_y, az, L),
+               timoshenko_ss(E, G, rho, A, BOX.inertia_y, az, L, n=2),
                timoshenko_ss(E, G, rho, A, BOX.inertia_z, ay, L)]
     ft = math.sqrt(G * BOX.torsion_constant / (rho * (BOX.inertia_y + BOX.inertia_z))) / (2 * L)
-    for target, label in zip(bending + [ft], ["vertical bending 1", "vertical bending 2", "lateral bending 1", "torsion 1"]):
+    names = ["vertical bending 1", "vertical bending 2", "lateral bending 1", "torsion 1"]
+    for target, label in zip(bending + [ft], names):
         k = int(np.argmin(np.abs(b.frequencies - target)))
         assert abs(b.frequencies[k] / target - 1) < 2e-3 and labels[k] == label, (target, b.frequencies, labels)
 
@@ -134,7 +136,8 @@ def test_train_run_summary_units_zeros_signs_and_labels(train_run):
     assert deck["peak_displacement_m"] == deck["peak_m"]["span0.mid.uz"] < 0
     assert deck["peak_static_m"]["span0.mid.uz"] < 0 < deck["peak_Nm"]["span0.mid.My"]
     assert deck["peak_N"]["span0.start.Rz"] > 0 and deck["peak_static_N"]["span0.end.Rz"] > 0
-    assert deck["daf"]["span0.mid.uz"] == pytest.approx(deck["peak_m"]["span0.mid.uz"] / deck["peak_static_m"]["span0.mid.uz"])
+    ratio = deck["peak_m"]["span0.mid.uz"] / deck["peak_static_m"]["span0.mid.uz"]
+    assert deck["daf"]["span0.mid.uz"] == pytest.approx(ratio)
     assert s["mode_labels"][0] == "vertical bending 1" and len(s["mode_labels"]) == s["modes"]
 
 

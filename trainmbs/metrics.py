@@ -100,8 +100,9 @@ def _deck_variables(basis: ModalBasis, names: list[str], dyn: np.ndarray, crawl:
     """Deck response histories split by quantity (``deck_displacement`` [m], ``deck_moment`` [N·m],
     ``deck_reaction`` [N], …), each with its ``_static`` crawl, on a ``<kind>_response`` axis."""
     out: dict[str, Any] = {}
-    for kind in dict.fromkeys(basis.responses[n].kind for n in names):
-        idx = [i for i, n in enumerate(names) if basis.responses[n].kind == kind]
+    kinds = [basis.responses[n].kind or "response" for n in names]       # imported models may leave it empty
+    for kind in dict.fromkeys(kinds):
+        idx = [i for i, k in enumerate(kinds) if k == kind]
         dim, unit = f"{kind}_response", basis.responses[names[idx[0]]].unit
         coords[dim] = [names[i] for i in idx]
         out[f"deck_{kind}"] = (("time", dim), dyn[:, idx],
