@@ -14,8 +14,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy import signal
-from scipy.integrate import cumulative_trapezoid
 
 from .errors import DefinitionError
 
@@ -97,6 +95,7 @@ class GroundMotion:
         """Velocity [m/s] and displacement [m] (n × 3) with baseline correction: a polynomial of
         ``order`` fitted to the displacement (least squares, through zero at t = 0) is removed and
         velocity/acceleration stay consistent with it (the ground ends near rest)."""
+        from scipy.integrate import cumulative_trapezoid   # scipy loads on use (import cost)
         t = self.t
         vel = cumulative_trapezoid(self.acc, t, axis=0, initial=0.0)
         disp = cumulative_trapezoid(vel, t, axis=0, initial=0.0)
@@ -110,6 +109,7 @@ class GroundMotion:
 
     def corrected(self, order: int = 3) -> "GroundMotion":
         """The record with the baseline correction applied to the acceleration as well."""
+        from scipy.integrate import cumulative_trapezoid   # scipy loads on use (import cost)
         t = self.t
         vel = cumulative_trapezoid(self.acc, t, axis=0, initial=0.0)
         disp = cumulative_trapezoid(vel, t, axis=0, initial=0.0)
@@ -238,6 +238,7 @@ def synthetic(duration: float, dt: float, pga: float, seed: int, wg: float = 15.
 
 def psd_one_sided(acc: np.ndarray, dt: float, nperseg: int = 1024) -> tuple[np.ndarray, np.ndarray]:
     """Welch one-sided PSD of a signal: ω [rad/s] and G(ω) [(m/s²)²·s/rad] (∫G dω = variance)."""
+    from scipy import signal
     f, p = signal.welch(acc, fs=1.0 / dt, nperseg=min(nperseg, len(acc)))
     return 2 * math.pi * f, p / (2 * math.pi)
 

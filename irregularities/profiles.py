@@ -28,8 +28,6 @@ from pathlib import Path
 from typing import Sequence
 
 import numpy as np
-from scipy import fft as sfft
-from scipy import interpolate, signal
 
 from bridges.errors import DefinitionError
 
@@ -183,6 +181,7 @@ def ifft_profile(spectrum: Spectrum, length: float, dx: float, seed: Seed,
     w_lo, w_hi = _band(spectrum, band, dx)
     lam_max = 2.0 * math.pi / w_lo
     if period is None:
+        from scipy import fft as sfft        # loaded on use (import cost)
         n = sfft.next_fast_len(int(math.ceil(max(length + dx, 8.0 * lam_max) / dx)), real=True)
         n += n % 2
     else:
@@ -223,6 +222,7 @@ def sample_psd(profile: Profile | tuple[np.ndarray, np.ndarray], nperseg: int = 
     if d.size < 1 or not np.allclose(d, d[0], rtol=1e-9, atol=0.0):
         raise DefinitionError("profile", "sample_psd needs a uniformly sampled profile", "constant dx")
     nperseg = int(min(nperseg, v.size))
+    from scipy import signal         # loaded on use: scipy.signal costs ~0.8 s to import
     omega, s = signal.welch(v, fs=2.0 * math.pi / d[0], window=window, nperseg=nperseg,
                             return_onesided=True, scaling="density")
     return omega, s
@@ -330,7 +330,8 @@ class TrackIrregularity:
         return self.sampled()[0][3]
 
     @cached_property
-    def _cubic(self) -> interpolate.PPoly:
+    def _cubic(self) -> "interpolate.PPoly":
+        from scipy import interpolate    # loaded on use (import cost)
         if self.slopes is not None:
             return interpolate.CubicHermiteSpline(self.x, self.rails, self.slopes, axis=1)
         return interpolate.CubicSpline(self.x, self.rails, axis=1, bc_type="not-a-knot")

@@ -21,7 +21,6 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 import tomllib
-from scipy import integrate
 
 from bridges.errors import DefinitionError
 from bridges.schema import check_choice
@@ -186,6 +185,7 @@ class Spectrum:
         w_lo, w_hi = self.omega_band(band)
         breaks = getattr(self.law, "breaks", lambda: ())()
         edges = [w_lo] + sorted(b for b in breaks if w_lo < b < w_hi) + [w_hi]
+        from scipy import integrate          # loaded on use (import cost)
         total = 0.0
         for a, b in zip(edges[:-1], edges[1:]):
             val, _ = integrate.quad(lambda u: float(self.law(np.array([math.exp(u)]))[0]) * math.exp(u),

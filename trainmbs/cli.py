@@ -148,7 +148,9 @@ def cmd_trains(args: argparse.Namespace) -> int:
 
 def parser() -> argparse.ArgumentParser:
     """The argument parser of the ``trainmbs`` command."""
+    from . import __version__
     p = argparse.ArgumentParser(prog="trainmbs", description="Railway vehicle–bridge interaction simulator")
+    p.add_argument("--version", action="version", version=f"trainmbs {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run the scenario's trains over the bridge (default: built-in scenario)")
     r.add_argument("scenario", nargs="?", default=None, help="scenario TOML (default: built-in)")

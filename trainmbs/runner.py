@@ -10,19 +10,22 @@ from __future__ import annotations
 import json
 import time
 from pathlib import Path
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
-import pandas as pd
 
 from bridges import build_basis
-from bridges.dynamic_check import SweepResult, run_sweep, solve
 from bridges.moving_loads import MovingLoadCase
 from bridges.modal_basis import ModalBasis
-from bridges.results import MovingLoadResult
 from bridges.schema import to_mapping
 
 from .scenario import Scenario, load_scenario
+
+if TYPE_CHECKING:                    # pandas and the sweep load on use: `trainmbs modes` needs neither
+    import pandas as pd
+
+    from bridges.dynamic_check import SweepResult
+    from bridges.results import MovingLoadResult
 
 
 def write_table(frame: pd.DataFrame, out: Path, stem: str, fmt: str) -> Path:
@@ -83,6 +86,7 @@ def run_moving_load(scenario: str | Path | Scenario | None, out: str | Path,
         from bridges.exudyn_solver import solve_exudyn
         res: MovingLoadResult = solve_exudyn(basis, case, keep_histories=True, progress=progress)
     else:
+        from bridges.dynamic_check import solve
         res = solve(basis, case, "modal", keep_histories=True)
     wall = time.perf_counter() - t0
     frame = res.to_frame()
@@ -129,6 +133,7 @@ def run_sweep_scenario(scenario: str | Path | Scenario | None, out: str | Path,
                        progress: Callable[[int, int], None] | None = None, solver: str | None = None,
                        workers: int | None = None) -> tuple[SweepResult, dict[str, Any]]:
     """Run ``[sweep]`` of a scenario; writes sweep.(parquet|csv), summary.json and envelope.png."""
+    from bridges.dynamic_check import run_sweep
     sc, base = _prepare(scenario)
     trains = sc.sweep_trains(base)
     out = _outdir(out)
