@@ -17,7 +17,7 @@ import numpy as np
 from .errors import SolverError
 from .ffrf import add_bridge
 from .modal_basis import ModalBasis
-from .moving_contact import MovingRailPoint
+from .moving_contact import MovingRailPoint, allocation_warning_off
 from .moving_loads import MovingLoadCase, track_lines, train_modal_forces, train_static
 from .results import MovingLoadResult, deck_accel_points, response_histories
 
@@ -103,7 +103,8 @@ def solve_exudyn(basis: ModalBasis, case: MovingLoadCase, keep_histories: bool =
     mbs.Assemble()
     settings = simulation_settings(dt, end, spectral_radius)
     try:
-        ok = exu.SolveDynamic(mbs, settings, showHints=False, showCausingItems=False)
+        with allocation_warning_off():
+            ok = exu.SolveDynamic(mbs, settings, showHints=False, showCausingItems=False)
     except Exception as exc:  # Exudyn raises on Newton failure
         raise SolverError(mbs.systemData.GetTime(), f"Exudyn: {exc}") from exc
     if not ok:

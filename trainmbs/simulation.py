@@ -16,6 +16,7 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
 
+from bridges.moving_contact import allocation_warning_off
 from bridges.schema import check, spec
 
 from .assembly import Model
@@ -229,7 +230,8 @@ def simulate(model: Model, end_time: float, settings: SolverSettings,
     t0 = time.perf_counter()
     status, cause, stop = "completed", "", float(es.timeIntegration.endTime)
     try:
-        ok = exu.SolveDynamic(mbs, es, showHints=False, showCausingItems=False)
+        with allocation_warning_off():            # moving contact points allocate by design
+            ok = exu.SolveDynamic(mbs, es, showHints=False, showCausingItems=False)
         if not ok:
             status, cause = "stopped", "Newton iterations did not converge"
     except Exception as exc:  # Exudyn raises its SolverError on Newton failure
