@@ -9,6 +9,10 @@ import numpy as np
 
 from bridges.errors import DefinitionError, SolverError
 
+EXIT_VERDICT_FAILED = 4
+"""Exit code of a run, sweep or quake map that completed but whose verdict failed (0: all passed,
+2: bad input, 3: solver failure)."""
+
 
 def _bar(total: float, unit: str, desc: str):
     from tqdm import tqdm
@@ -59,7 +63,17 @@ def cmd_run(args: argparse.Namespace) -> int:
           f"wheel loads {summary['wheel_load_kN']['min']:.1f}–{summary['wheel_load_kN']['max']:.1f} kN, "
           f"ΔQ/Q {summary['wheel_unloading_max']['dQ_over_Q']:.2f}, lifts {summary['wheel_lift_count']}, "
           f"RTF {summary['real_time_factor']:.2f} → {Path(args.out) / 'summary.json'}")
-    return 0
+    return _print_verdicts(summary)
+
+
+def _print_verdicts(summary: dict) -> int:
+    """Print a train run's verdicts (summary.json "verdicts"); the exit code they give."""
+    from .verdicts import Verdict
+    verdicts = summary["verdicts"]
+    for key, v in verdicts.items():
+        if key != "passed":
+            print(Verdict(key.replace("_", " "), v["pass"], v["governing"], v["value"], v["limit"]).line())
+    return 0 if verdicts["passed"] else EXIT_VERDICT_FAILED
 
 
 def cmd_moving_load(args: argparse.Namespace) -> int:
@@ -87,7 +101,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     print(f"{verdict}: peak deck acceleration {summary['peak_deck_acceleration_m_s2']:.3f} m/s² "
           f"(limit {summary['limit_m_s2']:g}) by {summary['worst_train']} at {summary['worst_speed_km_h']:.0f} km/h; "
           f"{summary['runs']} runs in {summary['wall_seconds']:.1f} s → {Path(args.out) / 'summary.json'}")
-    return 0
+    return 0 if summary["passed"] else EXIT_VERDICT_FAILED
 
 
 def cmd_irregularity(args: argparse.Namespace) -> int:
@@ -121,7 +135,9 @@ def cmd_quake_map(args: argparse.Namespace) -> int:
         close()
     print(f"{s['runs']} runs in {s['wall_seconds']:.0f} s; allowable speed [km/h] per PGA [m/s²]: "
           f"{s['allowable_speed_km_h']} → {Path(args.out) / 'summary.json'}")
-    return 0
+    unsafe = s["runs"] - s["safe_runs"]
+    print(f"{'PASS' if unsafe == 0 else 'FAIL'} running safety: {unsafe} of {s['runs']} grid points unsafe")
+    return 0 if unsafe == 0 else EXIT_VERDICT_FAILED
 
 
 def cmd_modes(args: argparse.Namespace) -> int:
@@ -190,7 +206,9 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; exit codes: 0 ok, 2 bad input, 3 solver failure."""
+    """Entry point; exit codes: 0 ok, 2 bad input, 3 solver failure, 4 completed but a verdict
+    failed (run: running safety, ride comfort or deck acceleration; sweep: EN 1991-2 deck
+    acceleration; quake-map: any unsafe grid point)."""
     args = parser().parse_args(argv)
     try:
         return int(args.func(args))

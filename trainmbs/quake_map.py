@@ -107,7 +107,7 @@ def quake_map(scenario: str | Path | Scenario | None, out: str | Path, pgas: lis
     from viz.plots import plot_quake_map
     plot_quake_map(table, allow, out / "quake_map.png", f"{sc.name}: earthquake running safety")
     idle = table[table["speed_km_h"] == 0]
-    summary = {"runs": len(table), "wall_seconds": time.perf_counter() - t0,
+    summary = {"runs": len(table), "safe_runs": int(table["safe"].sum()), "wall_seconds": time.perf_counter() - t0,
                "allowable_speed_km_h": {f"{r.pga_m_s2:g}": (None if np.isnan(r.allowable_speed_km_h) else r.allowable_speed_km_h)
                                         for r in allow.itertuples()},
                "idle_train_safe": {f"{r.pga_m_s2:g}": bool(r.safe) for r in idle.itertuples()},

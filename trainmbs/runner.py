@@ -169,6 +169,7 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
     from .simulation import simulate
 
     from .track import IrregularityHook, track_profiles
+    from .verdicts import run_verdicts, verdicts_dict
 
     sc, base = _prepare(scenario)
     trains = sc.make_trains(base)                     # all input checked before any FE work
@@ -213,6 +214,7 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
                                 "files": [f"irregularity_track{k}.csv" for k in profiles]},
                "files": {"timeseries": "timeseries.nc", **({"recording": "recording.rrd"} if rec_path else {})},
                "variables": {k: dict(v.attrs) for k, v in ds.data_vars.items()}}
+    summary["verdicts"] = verdicts_dict(run_verdicts(summary, sc.sweep.track_type))
     write_json(summary, out / "summary.json")
     if raw.status == "stopped":
         raise SolverError(raw.stop_time, f"{raw.cause}; results up to then are in {out}")
