@@ -3,7 +3,10 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Callable, Iterator
 
 import numpy as np
 
@@ -46,6 +49,20 @@ def _count_progress(unit: str, desc: str):
     return progress, bar.close
 
 
+@contextmanager
+def _warnings_after(close: Callable[[], None]) -> Iterator[None]:
+    """Run the block, then ``close`` (the progress bar) and print the warnings it raised (e.g. a
+    viewer that did not start) as "warning: …" lines on stderr, below the bar."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("default")
+        try:
+            yield
+        finally:
+            close()
+            for w in caught:
+                print(f"warning: {w.message}", file=sys.stderr)
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     from .runner import run_trains
     from .scenario import load_scenario
@@ -53,10 +70,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     if not sc.trains:
         return cmd_moving_load(args)
     progress, close = _sim_progress()
-    try:
+    with _warnings_after(close):
         summary = run_trains(args.scenario, args.out, progress=progress, spawn=args.spawn, connect=args.connect)
-    finally:
-        close()
     deck = summary.get("deck", {})
     print(f"{len(summary['trains'])} train(s), {summary['simulated_seconds']:.2f} s simulated: "
           f"deck {1e3 * deck.get('peak_displacement_m', 0):.2f} mm / {deck.get('peak_acceleration_m_s2', 0):.3f} m/s², "
@@ -171,7 +186,7 @@ def parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="run the scenario's trains over the bridge (default: built-in scenario)")
     r.add_argument("scenario", nargs="?", default=None, help="scenario TOML (default: built-in)")
     r.add_argument("--out", default="out", help="output folder (default: out)")
-    r.add_argument("--spawn", action="store_true", help="also stream the recording to a new rerun viewer")
+    r.add_argument("--spawn", action="store_true", help="open the recording in a rerun viewer once the results are written")
     r.add_argument("--connect", default=None, metavar="URL", help="also stream to a running rerun viewer")
     r.set_defaults(func=cmd_run)
     ml = sub.add_parser("moving-load", help="run the scenario's [moving_load] case (axle forces)")

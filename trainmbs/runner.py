@@ -158,7 +158,9 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
                connect: str | None = None) -> dict[str, Any]:
     """Run the scenario's ``[[trains]]`` over the flexible bridge: static equilibrium, time
     integration, recording; writes summary.json, timeseries.nc and recording.rrd (also when the
-    solver stops early — then :class:`bridges.SolverError` is raised after the files are written)."""
+    solver stops early — then :class:`bridges.SolverError` is raised after the files are written).
+    ``spawn``: open the recording in the rerun viewer once the files are written (a viewer that
+    cannot start is a :class:`viz.viewer.ViewerWarning`); ``connect``: stream live to a running one."""
     from bridges.errors import SolverError
 
     from viz.recorder import RunRecorder
@@ -190,7 +192,7 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
     scene, deck_shapes = build_scene(model)
     rec_path = out / "recording.rrd" if sc.output.recording else None
     with RunRecorder(rec_path, scene, rate_hz=sc.solver.recording_rate, deck_scale=sc.output.deck_scale,
-                     spawn=spawn, connect=connect) as rec:
+                     connect=connect) as rec:
         reader = FrameReader(model, deck_shapes)
 
         def on_frame(t: float) -> None:
@@ -216,9 +218,24 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
                "variables": {k: dict(v.attrs) for k, v in ds.data_vars.items()}}
     summary["verdicts"] = verdicts_dict(run_verdicts(summary, sc.sweep.track_type))
     write_json(summary, out / "summary.json")
+    if spawn:
+        _open_viewer(rec_path, out)
     if raw.status == "stopped":
         raise SolverError(raw.stop_time, f"{raw.cause}; results up to then are in {out}")
     return summary
+
+
+def _open_viewer(rec_path: Path | None, out: Path) -> None:
+    """The rerun viewer on the finished recording; one that cannot start is a warning."""
+    import warnings
+
+    from viz.viewer import ViewerWarning, open_viewer
+    why = (open_viewer(rec_path) if rec_path is not None and rec_path.exists()
+           else "no recording: [output] recording = false or RERUN=off")
+    if why:
+        warnings.warn(f"the rerun viewer did not start ({why}); the results are complete in {out}"
+                      + (f"; open the recording later with `rerun {rec_path}`" if rec_path else ""),
+                      ViewerWarning, stacklevel=3)
 
 
 def _auto_duration(sc: Scenario, trains) -> float:

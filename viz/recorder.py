@@ -45,6 +45,7 @@ from __future__ import annotations
 import math
 import os
 import uuid
+import warnings
 from pathlib import Path
 from types import TracebackType
 
@@ -53,6 +54,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from .scene import BridgeGeometry, Scene, deck_mesh, deck_outline
+from .viewer import ViewerWarning
 
 TIMELINE = "sim_time"
 _TOL_NS = 1000  # decimation tolerance [ns]
@@ -197,6 +199,7 @@ class RunRecorder:
             sinks.append(rr.GrpcSink(f"rerun+http://127.0.0.1:{port}/proxy"))
         if connect is not None:
             sinks.append(rr.GrpcSink(connect))
+        self._live = bool(spawn or connect)
         rec.set_sinks(*sinks, default_blueprint=bp)
         self._rec = rec
         try:
@@ -361,7 +364,14 @@ class RunRecorder:
         try:
             self.flush()
         finally:
-            self._rec.flush()
+            try:
+                self._rec.flush()
+            except RuntimeError as exc:
+                if not self._live:
+                    raise
+                # a live viewer that never came or went away: the file sink has every frame
+                warnings.warn(f"live stream to the rerun viewer failed ({exc}); the recording file is complete",
+                              ViewerWarning, stacklevel=2)
             self._rec.disconnect()
 
     def __enter__(self) -> RunRecorder:
