@@ -92,7 +92,8 @@ def test_quake_map_grid_allowable_speeds_and_idle_train(tmp_path):
     p = tmp_path / "q.toml"
     p.write_text("\n".join(lines) + "\n")
     out = tmp_path / "map"
-    assert main(["quake-map", str(p), "--out", str(out), "--pga", "1,20", "--speeds", "0,36", "--workers", "1"]) == 0
+    # exit 4: the map completed but has unsafe points (PGA 20 m/s²), the documented code since issue 12
+    assert main(["quake-map", str(p), "--out", str(out), "--pga", "1,20", "--speeds", "0,36", "--workers", "1"]) == 4
     import pandas as pd
     t = pd.read_csv(out / "quake_map.csv")
     assert len(t) == 4

@@ -53,8 +53,9 @@ def _count_progress(unit: str, desc: str):
 def _warnings_after(close: Callable[[], None]) -> Iterator[None]:
     """Run the block, then ``close`` (the progress bar) and print the warnings it raised (e.g. a
     viewer that did not start) as "warning: …" lines on stderr, below the bar."""
+    from viz.viewer import ViewerWarning
     with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("default")
+        warnings.simplefilter("always", ViewerWarning)       # every time, not once per code location
         try:
             yield
         finally:

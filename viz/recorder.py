@@ -124,9 +124,12 @@ class RunRecorder:
         Factor applied to the vertical deck displacement in the drawn deformed deck [-]; shown in the
         entity name ``world/bridge/deck_deformed_x<scale>``.
     spawn:
-        Start a local rerun viewer and stream to it too (never the default: it needs a display).
+        Start a local rerun viewer and stream to it too (never the default: it needs a display;
+        ``trainmbs run --spawn`` uses :func:`viz.viewer.open_viewer` on the finished file instead).
     connect:
         gRPC URL of a running viewer/server (``rerun+http://127.0.0.1:9876/proxy``) to stream to too.
+        A live stream that fails is a :class:`viz.viewer.ViewerWarning` at :meth:`close`: the file
+        sink still has every frame.
     flush_rows:
         Frames buffered before they are sent with ``send_columns``.
     application_id:
