@@ -15,8 +15,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy import signal
-from scipy.integrate import cumulative_trapezoid
 
 from .errors import DefinitionError
 
@@ -272,6 +270,7 @@ def synthetic(duration: float, dt: float, pga: float, seed: int, wg: float = 15.
 
 def psd_one_sided(acc: np.ndarray, dt: float, nperseg: int = 1024) -> tuple[np.ndarray, np.ndarray]:
     """Welch one-sided PSD of a signal: ω [rad/s] and G(ω) [(m/s²)²·s/rad] (∫G dω = variance)."""
+    from scipy import signal
     f, p = signal.welch(acc, fs=1.0 / dt, nperseg=min(nperseg, len(acc)))
     return 2 * math.pi * f, p / (2 * math.pi)
 

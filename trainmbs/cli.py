@@ -3,11 +3,18 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Callable, Iterator
 
 import numpy as np
 
 from bridges.errors import DefinitionError, SolverError
+
+EXIT_VERDICT_FAILED = 4
+"""Exit code of a run, sweep or quake map that completed but whose verdict failed (0: all passed,
+2: bad input, 3: solver failure)."""
 
 
 def _bar(total: float, unit: str, desc: str):
@@ -42,6 +49,21 @@ def _count_progress(unit: str, desc: str):
     return progress, bar.close
 
 
+@contextmanager
+def _warnings_after(close: Callable[[], None]) -> Iterator[None]:
+    """Run the block, then ``close`` (the progress bar) and print the warnings it raised (e.g. a
+    viewer that did not start) as "warning: …" lines on stderr, below the bar."""
+    from viz.viewer import ViewerWarning
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ViewerWarning)       # every time, not once per code location
+        try:
+            yield
+        finally:
+            close()
+            for w in caught:
+                print(f"warning: {w.message}", file=sys.stderr)
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     from .runner import run_trains
     from .scenario import load_scenario
@@ -49,17 +71,25 @@ def cmd_run(args: argparse.Namespace) -> int:
     if not sc.trains:
         return cmd_moving_load(args)
     progress, close = _sim_progress()
-    try:
+    with _warnings_after(close):
         summary = run_trains(args.scenario, args.out, progress=progress, spawn=args.spawn, connect=args.connect)
-    finally:
-        close()
     deck = summary.get("deck", {})
     print(f"{len(summary['trains'])} train(s), {summary['simulated_s']:.2f} s simulated: "
           f"deck {1e3 * deck.get('peak_displacement_m', 0):.2f} mm / {deck.get('peak_acceleration_m_s2', 0):.3f} m/s², "
           f"wheel loads {summary['wheel_load_N']['min'] / 1e3:.1f}–{summary['wheel_load_N']['max'] / 1e3:.1f} kN, "
           f"ΔQ/Q {summary['wheel_unloading_max']['dQ_over_Q']:.2f}, lifts {summary['wheel_lift_count']}, "
           f"RTF {summary['real_time_factor']:.2f} → {Path(args.out) / 'summary.json'}")
-    return 0
+    return _print_verdicts(summary)
+
+
+def _print_verdicts(summary: dict) -> int:
+    """Print a train run's verdicts (summary.json "verdicts"); the exit code they give."""
+    from .verdicts import Verdict
+    verdicts = summary["verdicts"]
+    for key, v in verdicts.items():
+        if key != "passed":
+            print(Verdict(key.replace("_", " "), v["pass"], v["governing"], v["value"], v["limit"]).line())
+    return 0 if verdicts["passed"] else EXIT_VERDICT_FAILED
 
 
 def cmd_moving_load(args: argparse.Namespace) -> int:
@@ -87,7 +117,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     print(f"{verdict}: peak deck acceleration {summary['peak_deck_acceleration_m_s2']:.3f} m/s² "
           f"(limit {summary['limit_m_s2']:g}) by {summary['worst_train']} at {summary['worst_speed_kmh']:.0f} km/h; "
           f"{summary['runs']} runs in {summary['wall_s']:.1f} s → {Path(args.out) / 'summary.json'}")
-    return 0
+    return 0 if summary["passed"] else EXIT_VERDICT_FAILED
 
 
 def cmd_irregularity(args: argparse.Namespace) -> int:
@@ -122,7 +152,9 @@ def cmd_quake_map(args: argparse.Namespace) -> int:
     allowable = ", ".join(f"{r['pga_m_s2']:g}: {r['allowable_speed_kmh']}" for r in s["per_pga"])
     print(f"{s['runs']} runs in {s['wall_s']:.0f} s; allowable speed [km/h] per PGA [m/s²]: "
           f"{allowable} → {Path(args.out) / 'summary.json'}")
-    return 0
+    unsafe = s["runs"] - s["safe_runs"]
+    print(f"{'PASS' if unsafe == 0 else 'FAIL'} running safety: {unsafe} of {s['runs']} grid points unsafe")
+    return 0 if unsafe == 0 else EXIT_VERDICT_FAILED
 
 
 def cmd_modes(args: argparse.Namespace) -> int:
@@ -151,12 +183,14 @@ def cmd_trains(args: argparse.Namespace) -> int:
 
 def parser() -> argparse.ArgumentParser:
     """The argument parser of the ``trainmbs`` command."""
+    from . import __version__
     p = argparse.ArgumentParser(prog="trainmbs", description="Railway vehicle–bridge interaction simulator")
+    p.add_argument("--version", action="version", version=f"trainmbs {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run the scenario's trains over the bridge (default: built-in scenario)")
     r.add_argument("scenario", nargs="?", default=None, help="scenario TOML (default: built-in)")
     r.add_argument("--out", default="out", help="output folder (default: out)")
-    r.add_argument("--spawn", action="store_true", help="also stream the recording to a new rerun viewer")
+    r.add_argument("--spawn", action="store_true", help="open the recording in a rerun viewer once the results are written")
     r.add_argument("--connect", default=None, metavar="URL", help="also stream to a running rerun viewer")
     r.set_defaults(func=cmd_run)
     ml = sub.add_parser("moving-load", help="run the scenario's [moving_load] case (axle forces)")
@@ -191,7 +225,9 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; exit codes: 0 ok, 2 bad input, 3 solver failure."""
+    """Entry point; exit codes: 0 ok, 2 bad input, 3 solver failure, 4 completed but a verdict
+    failed (run: running safety, ride comfort or deck acceleration; sweep: EN 1991-2 deck
+    acceleration; quake-map: any unsafe grid point)."""
     args = parser().parse_args(argv)
     try:
         return int(args.func(args))

@@ -140,7 +140,7 @@ def quake_map(scenario: str | Path | Scenario | None, out: str | Path, pgas: lis
     from viz.plots import plot_quake_map
     plot_quake_map(table, allow, out / "quake_map.png", f"{sc.name}: earthquake running safety")
     idle = {r.pga_m_s2: bool(r.safe) for r in table[table["speed_kmh"] == 0].itertuples()}
-    summary = {"runs": len(table), "wall_s": time.perf_counter() - t0,
+    summary = {"runs": len(table), "safe_runs": int(table["safe"].sum()), "wall_s": time.perf_counter() - t0,
                "per_pga": [{"pga_m_s2": r.pga_m_s2,
                             "allowable_speed_kmh": None if np.isnan(r.allowable_speed_kmh) else r.allowable_speed_kmh,
                             "idle_train_safe": idle.get(r.pga_m_s2)} for r in allow.itertuples()],

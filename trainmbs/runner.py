@@ -10,19 +10,24 @@ from __future__ import annotations
 import json
 import time
 from pathlib import Path
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
-import pandas as pd
 
 from bridges import build_basis
-from bridges.dynamic_check import SweepResult, run_sweep, solve
 from bridges.moving_loads import MovingLoadCase
 from bridges.modal_basis import ModalBasis, mode_labels
 from bridges.results import MovingLoadResult
+from bridges.schema import to_mapping
 from bridges.units import labelled_mapping, snap_zeros
 
 from .scenario import Scenario, load_scenario
+
+if TYPE_CHECKING:                    # pandas and the sweep load on use: `trainmbs modes` needs neither
+    import pandas as pd
+
+    from bridges.dynamic_check import SweepResult
+    from bridges.results import MovingLoadResult
 
 
 def write_table(frame: pd.DataFrame, out: Path, stem: str, fmt: str) -> Path:
@@ -84,6 +89,7 @@ def run_moving_load(scenario: str | Path | Scenario | None, out: str | Path,
         from bridges.exudyn_solver import solve_exudyn
         res: MovingLoadResult = solve_exudyn(basis, case, keep_histories=True, progress=progress)
     else:
+        from bridges.dynamic_check import solve
         res = solve(basis, case, "modal", keep_histories=True)
     wall = time.perf_counter() - t0
     frame = res.to_frame()
@@ -137,6 +143,7 @@ def run_sweep_scenario(scenario: str | Path | Scenario | None, out: str | Path,
                        progress: Callable[[int, int], None] | None = None, solver: str | None = None,
                        workers: int | None = None) -> tuple[SweepResult, dict[str, Any]]:
     """Run ``[sweep]`` of a scenario; writes sweep.(parquet|csv), summary.json and envelope.png."""
+    from bridges.dynamic_check import run_sweep
     sc, base = _prepare(scenario)
     trains = sc.sweep_trains(base)
     out = _outdir(out)
@@ -163,7 +170,9 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
                connect: str | None = None) -> dict[str, Any]:
     """Run the scenario's ``[[trains]]`` over the flexible bridge: static equilibrium, time
     integration, recording; writes summary.json, timeseries.nc and recording.rrd (also when the
-    solver stops early — then :class:`bridges.SolverError` is raised after the files are written)."""
+    solver stops early — then :class:`bridges.SolverError` is raised after the files are written).
+    ``spawn``: open the recording in the rerun viewer once the files are written (a viewer that
+    cannot start is a :class:`viz.viewer.ViewerWarning`); ``connect``: stream live to a running one."""
     from bridges.errors import SolverError
 
     from viz.recorder import RunRecorder
@@ -174,6 +183,7 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
     from .simulation import simulate
 
     from .track import IrregularityHook, track_profiles
+    from .verdicts import run_verdicts, verdicts_dict
 
     sc, base = _prepare(scenario)
     trains = sc.make_trains(base)                     # all input checked before any FE work
@@ -194,7 +204,7 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
     scene, deck_shapes = build_scene(model)
     rec_path = out / "recording.rrd" if sc.output.recording else None
     with RunRecorder(rec_path, scene, rate_hz=sc.solver.recording_rate, deck_scale=sc.output.deck_scale,
-                     spawn=spawn, connect=connect) as rec:
+                     connect=connect) as rec:
         reader = FrameReader(model, deck_shapes)
 
         def on_frame(t: float) -> None:
@@ -218,6 +228,7 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
                                 "files": [f"irregularity_track{k}.csv" for k in profiles]},
                "files": {"timeseries": "timeseries.nc", **({"recording": "recording.rrd"} if rec_path else {})},
                "variables": {k: dict(v.attrs) for k, v in ds.data_vars.items()}}
+    summary["verdicts"] = verdicts_dict(run_verdicts(summary, sc.sweep.track_type))
     if sc.output.plots and "deck_displacement" in ds:
         from viz.plots import plot_run
 
@@ -227,9 +238,24 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
                                             f"{sc.name}: trains at {speeds} km/h — {sc.bridge.name}",
                                             *_deck_limit(sc)).name
     write_json(summary, out / "summary.json")
+    if spawn:
+        _open_viewer(rec_path, out)
     if raw.status == "stopped":
         raise SolverError(raw.stop_time, f"{raw.cause}; results up to then are in {out}")
     return summary
+
+
+def _open_viewer(rec_path: Path | None, out: Path) -> None:
+    """The rerun viewer on the finished recording; one that cannot start is a warning."""
+    import warnings
+
+    from viz.viewer import ViewerWarning, open_viewer
+    why = (open_viewer(rec_path) if rec_path is not None and rec_path.exists()
+           else "no recording: [output] recording = false or RERUN=off")
+    if why:
+        warnings.warn(f"the rerun viewer did not start ({why}); the results are complete in {out}"
+                      + (f"; open the recording later with `rerun {rec_path}`" if rec_path else ""),
+                      ViewerWarning, stacklevel=3)
 
 
 def _auto_duration(sc: Scenario, trains, drive=None) -> float:
