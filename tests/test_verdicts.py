@@ -93,4 +93,4 @@ def test_failed_run_verdict_exits_4(tmp_path, monkeypatch):
         return s
     monkeypatch.setattr(runner, "run_trains", lifted)
     assert main(["run", str(EXAMPLES / "train_run.toml"), "--out", str(tmp_path / "r")]) == 4
-    assert math.isfinite(json.loads((tmp_path / "r" / "summary.json").read_text())["simulated_seconds"])
+    assert math.isfinite(json.loads((tmp_path / "r" / "summary.json").read_text())["simulated_s"])
