@@ -18,15 +18,20 @@ from .schema import check, check_choice, from_mapping, load_toml, spec
 
 BearingKind = Literal["pinned", "roller", "elastic"]
 
+MAX_BEAM_ELEMENTS = 20000
+"""Largest beam mesh (elements along the bridge) accepted: 20 km at 1 m elements, 6·10⁴ DOFs."""
+MAX_SOLID_SLICES = 2000
+"""Largest solid mesh (Hex20 slices along the bridge) accepted: about 10⁶ DOFs."""
+
 
 @dataclass(frozen=True)
 class Material:
     """Isotropic linear-elastic deck material: Young's modulus E [Pa], Poisson ratio nu [-],
     density rho [kg/m³]."""
 
-    E: float = spec(34e9, unit="Pa", gt=0)
+    E: float = spec(34e9, unit="Pa", gt=0, le=1.2e12)        # stiffest solid (diamond) ≈ 1.2e12 Pa
     nu: float = spec(0.2, unit="-", ge=0, lt=0.5)
-    rho: float = spec(2500.0, unit="kg/m³", gt=0)
+    rho: float = spec(2500.0, unit="kg/m³", gt=0, le=25000)  # densest element (osmium) ≈ 22 600 kg/m³
 
     def __post_init__(self) -> None:
         check(self)
@@ -50,17 +55,19 @@ class Section:
     """
 
     shape: Literal["box", "rectangle", "general"] = "box"
-    width: float = spec(4.0, unit="m", gt=0)
-    height: float = spec(2.4, unit="m", gt=0)
-    web_thickness: float = spec(0.4, unit="m", gt=0)
-    flange_thickness: float = spec(0.4, unit="m", gt=0)
-    A: float | None = spec(None, unit="m²", gt=0)
-    Iy: float | None = spec(None, unit="m⁴", gt=0)
-    Iz: float | None = spec(None, unit="m⁴", gt=0)
-    J: float | None = spec(None, unit="m⁴", gt=0)
-    shear_area_y: float | None = spec(None, unit="m²", gt=0)
-    shear_area_z: float | None = spec(None, unit="m²", gt=0)
-    centroid_height: float | None = spec(None, unit="m", gt=0)
+    # bounds: twice the widest decks (≈ 60 m) and deepest girders (≈ 15 m, trusses) built; walls and
+    # section constants of a solid 100 m × 30 m block (A = 3000 m², I ≈ 2.5e6 m⁴) at most
+    width: float = spec(4.0, unit="m", gt=0, le=100)
+    height: float = spec(2.4, unit="m", gt=0, le=30)
+    web_thickness: float = spec(0.4, unit="m", gt=0, le=50)
+    flange_thickness: float = spec(0.4, unit="m", gt=0, le=15)
+    A: float | None = spec(None, unit="m²", gt=0, le=3000)
+    Iy: float | None = spec(None, unit="m⁴", gt=0, le=3e6)
+    Iz: float | None = spec(None, unit="m⁴", gt=0, le=3e6)
+    J: float | None = spec(None, unit="m⁴", gt=0, le=3e6)
+    shear_area_y: float | None = spec(None, unit="m²", gt=0, le=3000)
+    shear_area_z: float | None = spec(None, unit="m²", gt=0, le=3000)
+    centroid_height: float | None = spec(None, unit="m", gt=0, le=30)
 
     def __post_init__(self) -> None:
         check(self)
@@ -156,10 +163,11 @@ class Bearing:
     """
 
     kind: BearingKind = "pinned"
-    kx: float = spec(math.inf, unit="N/m", ge=0)
-    ky: float = spec(math.inf, unit="N/m", ge=0)
-    kz: float = spec(math.inf, unit="N/m", gt=0)
-    k_torsion: float = spec(math.inf, unit="N·m/rad", ge=0)
+    # finite stiffnesses up to 1e13 (a steel block 1 m² × 1 cm is 2e13 N/m; stiffer is "rigid": inf)
+    kx: float = spec(math.inf, unit="N/m", ge=0, le=1e13, inf_ok=True)
+    ky: float = spec(math.inf, unit="N/m", ge=0, le=1e13, inf_ok=True)
+    kz: float = spec(math.inf, unit="N/m", gt=0, le=1e13, inf_ok=True)
+    k_torsion: float = spec(math.inf, unit="N·m/rad", ge=0, le=1e13, inf_ok=True)
 
     def __post_init__(self) -> None:
         check(self)
@@ -179,10 +187,10 @@ class Track:
     """One track on the deck: lateral eccentricity of its centre from the deck axis [m] (+ = left),
     gauge [m], distance between the two rails' running lines [m], rail top above the deck top [m]."""
 
-    eccentricity: float = spec(0.0, unit="m")
+    eccentricity: float = spec(0.0, unit="m", ge=-50, le=50)   # within half the widest deck (100 m)
     gauge: float = spec(1.435, unit="m", gt=0.5, lt=2.0)
     rail_spacing: float = spec(1.5, unit="m", gt=0.5, lt=2.5)
-    rail_height: float = spec(0.7, unit="m", ge=0)
+    rail_height: float = spec(0.7, unit="m", ge=0, le=5)       # ballast + sleeper + rail ≈ 0.7 m
 
     def __post_init__(self) -> None:
         check(self)
@@ -201,7 +209,7 @@ class Damping:
     deck_type: str = "prestressed_concrete"
     ratio: float = spec(0.01, unit="-", ge=0, lt=1)
     additional: bool = False
-    rayleigh_frequencies: tuple[float, float] = spec((5.0, 30.0), unit="Hz", gt=0)
+    rayleigh_frequencies: tuple[float, float] = spec((5.0, 30.0), unit="Hz", gt=0, le=1000)  # as cut-off
 
     def __post_init__(self) -> None:
         check(self)
@@ -220,8 +228,8 @@ class ModeSelection:
     eigenmodes; "craig_bampton" adds static constraint modes of the support lines (multi-support
     input)."""
 
-    count: int | None = spec(None, gt=0)
-    cutoff_frequency: float | None = spec(None, unit="Hz", gt=0)
+    count: int | None = spec(None, gt=0, le=2000)          # far more than any VBI run needs (≈ 10–100)
+    cutoff_frequency: float | None = spec(None, unit="Hz", gt=0, le=1000)   # EN 1990: 30 Hz; wheel P2 ≈ 100 Hz
     method: Literal["fixed", "craig_bampton"] = "fixed"
 
     def __post_init__(self) -> None:
@@ -236,8 +244,9 @@ class Mesh:
     """Discretisation: beam element length [m] (beam model) or solid element length along the span
     [m] (solid model, Hex20, one element through each wall)."""
 
-    element_length: float = spec(1.0, unit="m", gt=0)
-    solid_element_length: float = spec(2.0, unit="m", gt=0)
+    # 1 cm: finer than any deck needs (the element count is limited by BridgeDefinition as well)
+    element_length: float = spec(1.0, unit="m", ge=0.01, le=500)
+    solid_element_length: float = spec(2.0, unit="m", ge=0.01, le=500)
 
     def __post_init__(self) -> None:
         check(self)
@@ -258,19 +267,19 @@ class BridgeDefinition:
     """
 
     name: str = "bridge"
-    spans: tuple[float, ...] = spec((30.0,), unit="m", gt=0)
+    spans: tuple[float, ...] = spec((30.0,), unit="m", gt=0, le=2500)   # longest span built ≈ 2 km
     continuity: Literal["simply_supported", "continuous"] = "simply_supported"
     bearings: tuple[Bearing, ...] = ()
     section: Section = dataclasses.field(default_factory=Section)
     material: Material = dataclasses.field(default_factory=Material)
-    superimposed_mass: float = spec(0.0, unit="kg/m", ge=0)
-    superimposed_width: float = spec(0.0, unit="m", ge=0)
+    superimposed_mass: float = spec(0.0, unit="kg/m", ge=0, le=1e5)   # ballasted double track ≈ 1e4 kg/m
+    superimposed_width: float = spec(0.0, unit="m", ge=0, le=100)     # as the deck width
     damping: Damping = dataclasses.field(default_factory=Damping)
     tracks: tuple[Track, ...] = (Track(),)
     modes: ModeSelection = dataclasses.field(default_factory=ModeSelection)
     mesh: Mesh = dataclasses.field(default_factory=Mesh)
     model: Literal["beam", "solid"] = "beam"
-    sections: tuple[float, ...] = spec((), unit="m", ge=0, allow_empty=True)
+    sections: tuple[float, ...] = spec((), unit="m", ge=0, le=1e5, allow_empty=True)   # within the bridge
 
     def __post_init__(self) -> None:
         check(self)
@@ -294,9 +303,23 @@ class BridgeDefinition:
         if self.mesh.element_length > min(self.spans) / 4:
             raise DefinitionError("mesh.element_length", f"{self.mesh.element_length} m is too coarse",
                                   f"<= shortest span / 4 = {min(self.spans) / 4:g} m")
+        self._check_mesh_size()
         if self.model == "solid" and self.section.shape == "general":
             raise DefinitionError("section.shape", "the solid model needs a box or rectangle geometry",
                                   "'box' or 'rectangle' with model = 'solid'")
+
+    def _check_mesh_size(self) -> None:
+        """Refuse meshes too large to reduce on a workstation (memory and time grow with the element
+        count; the limits are ~10× the finest meshes of the shipped examples)."""
+        for field_name, size, limit in (("mesh.element_length", self.mesh.element_length, MAX_BEAM_ELEMENTS),
+                                        ("mesh.solid_element_length", self.mesh.solid_element_length,
+                                         MAX_SOLID_SLICES)):
+            if field_name.startswith("mesh.solid") and self.model != "solid":
+                continue
+            n = self.length / size
+            if n > limit:
+                raise DefinitionError(field_name, f"{n:.3g} elements along {self.length:g} m exceed the limit of {limit}",
+                                      f">= bridge length / {limit} = {self.length / limit:g} m")
 
     def _check_bearings_hold(self) -> None:
         """Each girder needs longitudinal restraint somewhere, lateral restraint at two bearings and

@@ -1,11 +1,13 @@
 """Strict construction of frozen parameter dataclasses from TOML mappings.
 
 Fields declare their unit and allowed range with :func:`spec`; ``check(self)`` in ``__post_init__``
-enforces the ranges for Python users, and :func:`from_mapping` builds nested dataclasses from a TOML
+enforces the ranges for Python users (every number finite unless its field documents ``inf`` or NaN
+as meaningful with ``inf_ok`` / ``nan_ok``), and :func:`from_mapping` builds nested dataclasses from a TOML
 table, rejecting unknown keys (with a did-you-mean hint) and prefixing every error with the field path.
 """
 from __future__ import annotations
 
+import codecs
 import dataclasses
 import difflib
 import math
@@ -22,10 +24,14 @@ T = TypeVar("T")
 
 def spec(default: Any = dataclasses.MISSING, *, unit: str = "", gt: float | None = None,
          ge: float | None = None, lt: float | None = None, le: float | None = None,
-         doc: str = "", default_factory: Any = dataclasses.MISSING, allow_empty: bool = False) -> Any:
+         doc: str = "", default_factory: Any = dataclasses.MISSING, allow_empty: bool = False,
+         inf_ok: bool = False, nan_ok: bool = False) -> Any:
     """A dataclass field with unit and range metadata (bounds apply to numbers and number tuples;
-    a bounded tuple must not be empty unless ``allow_empty``)."""
-    meta = {"unit": unit, "gt": gt, "ge": ge, "lt": lt, "le": le, "doc": doc, "allow_empty": allow_empty}
+    a bounded tuple must not be empty unless ``allow_empty``). Numbers must be finite; ``inf_ok``
+    lets +inf through whatever the upper bound (e.g. a rigid bearing), ``nan_ok`` lets NaN through
+    (e.g. "unused")."""
+    meta = {"unit": unit, "gt": gt, "ge": ge, "lt": lt, "le": le, "doc": doc, "allow_empty": allow_empty,
+            "inf_ok": inf_ok, "nan_ok": nan_ok}
     if default_factory is not dataclasses.MISSING:
         return dataclasses.field(default_factory=default_factory, metadata=meta)
     return dataclasses.field(default=default, metadata=meta)
@@ -42,15 +48,23 @@ def _range_text(meta: typing.Mapping[str, Any]) -> str:
     if meta.get("le") is not None:
         parts.append(f"<= {meta['le']:g}")
     unit = f" {meta['unit']}" if meta.get("unit") else ""
-    return " and ".join(parts) + unit if parts else ""
+    text = " and ".join(p + unit for p in parts) if parts else "a finite number"
+    if meta.get("inf_ok"):
+        text += ", or inf"
+    if meta.get("nan_ok"):
+        text += ", or nan"
+    return text
 
 
 def _check_number(name: str, value: Any, meta: typing.Mapping[str, Any]) -> None:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise DefinitionError(name, f"expected a number, got {value!r}", _range_text(meta))
     allowed = _range_text(meta)
-    if not math.isfinite(value) and not (value == math.inf and meta.get("lt") is None
-                                         and meta.get("le") is None):
+    if isinstance(value, float) and math.isnan(value) and meta.get("nan_ok"):
+        return
+    if value == math.inf and meta.get("inf_ok"):
+        return
+    if isinstance(value, float) and not math.isfinite(value):
         raise DefinitionError(name, f"{value!r} is not finite", allowed)
     bad = ((meta.get("gt") is not None and not value > meta["gt"])
            or (meta.get("ge") is not None and not value >= meta["ge"])
@@ -60,22 +74,31 @@ def _check_number(name: str, value: Any, meta: typing.Mapping[str, Any]) -> None
         raise DefinitionError(name, f"{value!r} is out of range", allowed)
 
 
+def check_number(name: str, value: Any, *, unit: str = "", gt: float | None = None, ge: float | None = None,
+                 lt: float | None = None, le: float | None = None) -> None:
+    """Raise unless ``value`` is a finite number in the given range (for values outside dataclasses,
+    e.g. command-line options)."""
+    _check_number(name, value, {"unit": unit, "gt": gt, "ge": ge, "lt": lt, "le": le})
+
+
+def _check_value(name: str, value: Any, meta: typing.Mapping[str, Any]) -> None:
+    if isinstance(value, (tuple, list)):
+        if not value and not meta.get("allow_empty"):
+            raise DefinitionError(name, "must not be empty", _range_text(meta))
+        for i, v in enumerate(value):
+            _check_value(f"{name}[{i}]", v, meta)
+    else:
+        _check_number(name, value, meta)
+
+
 def check(obj: Any) -> None:
-    """Check every numeric field of a dataclass instance against its :func:`spec` range."""
+    """Check every :func:`spec` field of a dataclass instance: finite numbers in their range."""
     for f in dataclasses.fields(obj):
-        meta = f.metadata
-        if not any(meta.get(k) is not None for k in ("gt", "ge", "lt", "le")):
+        if "unit" not in f.metadata:          # not a spec field
             continue
         value = getattr(obj, f.name)
-        if value is None:
-            continue
-        if isinstance(value, (tuple, list)):
-            if not value and not meta.get("allow_empty"):
-                raise DefinitionError(f.name, "must not be empty", _range_text(meta))
-            for i, v in enumerate(value):
-                _check_number(f"{f.name}[{i}]", v, meta)
-        else:
-            _check_number(f.name, value, meta)
+        if value is not None:
+            _check_value(f.name, value, f.metadata)
 
 
 def check_choice(name: str, value: str, choices: typing.Iterable[str]) -> None:
@@ -180,13 +203,53 @@ def to_mapping(obj: Any) -> Any:
     return obj
 
 
-def load_toml(path: str | Path) -> dict[str, Any]:
-    """Read a TOML file, turning syntax errors into a :class:`DefinitionError` naming the file."""
+MAX_INPUT_BYTES = 256 << 20
+"""Largest input file read [bytes] (a 1000 s record at 1 kHz in three components is ≈ 50 MB of text)."""
+
+
+def quote(text: str, n: int = 40) -> str:
+    """A short, printable quote of user text for error messages (at most ``n`` characters)."""
+    text = "".join(c if c.isprintable() else "?" for c in text.strip())
+    return repr(text[:n] + ("…" if len(text) > n else ""))
+
+
+def read_text(path: str | Path, strict: bool = True) -> str:
+    """The text of an input file, or a :class:`DefinitionError` naming the path: missing, a folder,
+    unreadable, larger than :data:`MAX_INPUT_BYTES`, binary (NUL bytes), UTF-16/32, or — when
+    ``strict`` — not UTF-8 (a UTF-8 byte-order mark is accepted; not strict: bad bytes replaced)."""
     path = Path(path)
     try:
-        with path.open("rb") as fh:
-            return tomllib.load(fh)
+        if path.is_dir():
+            raise DefinitionError(str(path), "is a folder, not a file", "a file")
+        size = path.stat().st_size
+        if size > MAX_INPUT_BYTES:
+            raise DefinitionError(str(path), f"{size / 2**20:.0f} MiB is too large for an input file",
+                                  f"<= {MAX_INPUT_BYTES >> 20} MiB")
+        data = path.read_bytes()
     except FileNotFoundError:
         raise DefinitionError(str(path), "file not found") from None
+    except OSError as exc:
+        raise DefinitionError(str(path), f"cannot be read: {exc.strerror or exc}") from None
+    if data.startswith((codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)):
+        raise DefinitionError(str(path), "is UTF-16 (or UTF-32) text", "UTF-8 text: save the file as UTF-8")
+    if b"\x00" in data:
+        raise DefinitionError(str(path), "is a binary file, not text", "UTF-8 text")
+    try:
+        return data.decode("utf-8-sig", errors="strict" if strict else "replace")
+    except UnicodeDecodeError as exc:
+        line = data[:exc.start].count(b"\n") + 1
+        raise DefinitionError(str(path), f"is not UTF-8 text (byte {exc.start}, line {line})",
+                              "UTF-8 text: save the file as UTF-8") from None
+
+
+def load_toml(path: str | Path) -> dict[str, Any]:
+    """Read a TOML file, turning unreadable files and syntax errors into a :class:`DefinitionError`
+    naming the file (a key or table given twice says so)."""
+    path = Path(path)
+    try:
+        return tomllib.loads(read_text(path))
     except tomllib.TOMLDecodeError as exc:
-        raise DefinitionError(str(path), f"malformed TOML: {exc}") from None
+        text = str(exc)
+        if text.startswith(("Cannot overwrite a value", "Cannot declare")):
+            text = f"a key or table is given twice ({text})"
+        raise DefinitionError(str(path), f"malformed TOML: {text}") from None

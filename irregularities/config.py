@@ -32,10 +32,16 @@ from bridges.errors import DefinitionError
 from bridges.schema import check, check_choice, from_mapping, spec
 
 from .defects import DIRECTIONS, RAIL_CHOICES, CosineDip, Sinusoid, Step
-from .profiles import TrackIrregularity, ifft_profile, spectral_representation
+from .profiles import TrackIrregularity, default_bins, ifft_profile, spectral_representation
 from .spectra import COMPONENTS, SPECTRA, Spectrum, available_components, spectrum, table
 
 LEVELS = {"german": ("low", "high"), "sncf": ("good", "poor")}
+MAX_BINS = 1 << 18
+"""Most cosine-sum bins (16 × the largest default, profiles.default_bins)."""
+MAX_POINTS = 4_000_000
+"""Most profile points of one track (1000 km at the default dx = 0.25 m)."""
+MAX_WORK_BYTES = 2 << 30
+"""Largest working memory of one cosine-sum profile [bytes], estimated before allocating."""
 SEED_STREAM = {c: i for i, c in enumerate(COMPONENTS)}
 """Component → second seed word: component c uses PCG64([seed, SEED_STREAM[c]]), so leaving a
 component out does not change the others."""
@@ -47,15 +53,17 @@ class DefectConfig:
     start, length [m]), "cosine_dip" (depth, length, position [m]) or "step" (height, position,
     smoothing [m]); ``direction`` "vertical"|"lateral", ``rail`` "both"|"left"|"right"."""
 
+    # magnitudes up to 0.1 m (three times the EN 13848-5 immediate-action limits of longitudinal level
+    # and alignment); lengths and positions within 100 km of the bridge
     kind: Literal["sinusoid", "cosine_dip", "step"]
-    amplitude: float | None = spec(None, unit="m")
-    wavelength: float | None = spec(None, unit="m", gt=0)
-    start: float = spec(0.0, unit="m")
-    length: float | None = spec(None, unit="m", gt=0)
-    depth: float | None = spec(None, unit="m")
-    height: float | None = spec(None, unit="m")
-    position: float | None = spec(None, unit="m")
-    smoothing: float = spec(0.05, unit="m", gt=0)
+    amplitude: float | None = spec(None, unit="m", ge=-0.1, le=0.1)
+    wavelength: float | None = spec(None, unit="m", gt=0, le=1000)
+    start: float = spec(0.0, unit="m", ge=-1e5, le=1e5)
+    length: float | None = spec(None, unit="m", gt=0, le=1e5)
+    depth: float | None = spec(None, unit="m", ge=0, le=0.1)      # a dip: its lowest point is −depth
+    height: float | None = spec(None, unit="m", ge=-0.1, le=0.1)
+    position: float | None = spec(None, unit="m", ge=-1e5, le=1e5)
+    smoothing: float = spec(0.05, unit="m", gt=0, le=1000)
     direction: Literal["vertical", "lateral"] = "vertical"
     rail: Literal["both", "left", "right"] = "both"
 
@@ -99,12 +107,12 @@ class IrregularityConfig:
     spectrum: Literal["fra", "german", "chinese", "sncf", "sato", "table"] = "fra"
     track_class: int = spec(6, unit="-", ge=1, le=6)
     level: str | None = None
-    band: tuple[float, float] | None = spec(None, unit="m", gt=0)
-    seed: int = spec(0, unit="-", ge=0)
-    ramp: float = spec(20.0, unit="m", ge=0)
-    dx: float = spec(0.25, unit="m", gt=0)
+    band: tuple[float, float] | None = spec(None, unit="m", gt=0, le=1000)   # spectra end at λ ≤ 300 m
+    seed: int = spec(0, unit="-", ge=0, le=2**63 - 1)
+    ramp: float = spec(20.0, unit="m", ge=0, le=1e4)
+    dx: float = spec(0.25, unit="m", gt=0, le=10)      # (tiny steps: the profile size is limited in build)
     method: Literal["cosine_sum", "ifft"] = "cosine_sum"
-    n_bins: int | None = spec(None, unit="-", ge=1)
+    n_bins: int | None = spec(None, unit="-", ge=1, le=MAX_BINS)
     components: tuple[str, ...] | None = None
     file: str | None = None
     tables: dict[str, str] | None = None
@@ -171,6 +179,15 @@ def config_from_mapping(data: Mapping[str, Any], path: str = "irregularity") -> 
     return from_mapping(IrregularityConfig, data, path)
 
 
+def _check_cosine_sum_memory(n_bins: int, n_points: float) -> None:
+    """Refuse a cosine sum whose matrices (profiles._cosine_sum: (512 + 3·blocks) × bins complex
+    numbers) would exceed :data:`MAX_WORK_BYTES`."""
+    need = 16.0 * n_bins * (512 + 3 * math.ceil(n_points / 512))
+    if need > MAX_WORK_BYTES:
+        raise DefinitionError("irregularity.n_bins", f"{n_bins} bins over {n_points:.3g} points need "
+                              f"{need / 2**30:.1f} GiB", f"<= {MAX_WORK_BYTES / 2**30:g} GiB: fewer bins or a shorter run")
+
+
 def build(config: IrregularityConfig, length_m: float, start_m: float = 0.0,
           base: Path | None = None) -> TrackIrregularity:
     """The TrackIrregularity covering [start_m, start_m + length_m] [m] for ``config``.
@@ -182,6 +199,10 @@ def build(config: IrregularityConfig, length_m: float, start_m: float = 0.0,
     added last. Relative paths are resolved against ``base``."""
     if not (math.isfinite(length_m) and length_m > 0):
         raise DefinitionError("length_m", f"{length_m!r} is out of range", "> 0 m")
+    n_points = length_m / config.dx + 1
+    if config.kind != "file" and n_points > MAX_POINTS:
+        raise DefinitionError("irregularity.dx", f"{length_m:g} m of track at {config.dx:g} m is {n_points:.3g} points",
+                              f"<= {MAX_POINTS} points: dx >= {length_m / MAX_POINTS:g} m or a shorter run")
     if config.kind == "file":
         p = Path(config.file)
         track = TrackIrregularity.from_csv(p if p.is_absolute() or base is None else base / p)
@@ -196,6 +217,7 @@ def build(config: IrregularityConfig, length_m: float, start_m: float = 0.0,
             if config.method == "ifft":
                 profiles[comp] = ifft_profile(spec_, length_m, config.dx, seed, config.band, x0=start_m)
             else:
+                _check_cosine_sum_memory(config.n_bins or default_bins(spec_, config.band), n_points)
                 profiles[comp] = spectral_representation(spec_, length_m, config.dx, seed, config.band,
                                                          config.n_bins, x0=start_m)
         names = ", ".join(f"{s.name} {c}" for c, s in spectra.items())

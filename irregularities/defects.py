@@ -47,7 +47,7 @@ class Sinusoid(_Checked):
     amplitude: float = spec(unit="m")
     wavelength: float = spec(unit="m", gt=0)
     start: float = spec(0.0, unit="m")
-    length: float = spec(math.inf, unit="m", gt=0)
+    length: float = spec(math.inf, unit="m", gt=0, inf_ok=True)
     phase: float = spec(0.0, unit="rad")
     direction: str = "vertical"
     rail: str = "both"
@@ -65,7 +65,8 @@ class Sinusoid(_Checked):
 @dataclass(frozen=True)
 class CosineDip(_Checked):
     """Rail-joint dip r = −(depth/2)·(1 + cos(2π(s − position)/length)) for |s − position| ≤ length/2,
-    0 elsewhere: lowest (−depth) at ``position``, value and slope 0 at both ends (C¹)."""
+    0 elsewhere: lowest (−depth) at ``position``, value and slope 0 at both ends (C¹). Positive
+    ``depth`` lowers the rail; scenario files accept 0 … 0.1 m only (config.DefectConfig)."""
 
     depth: float = spec(unit="m")
     length: float = spec(unit="m", gt=0)

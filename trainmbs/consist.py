@@ -26,11 +26,11 @@ class SpeedProfile:
     """v(t) [m/s]: ``kind`` "constant", "accelerate" or "brake" at ``rate`` [m/s²] from
     ``start_time`` [s] until ``target_speed`` [m/s] (brake: 0 unless given)."""
 
-    speed: float = spec(83.333, unit="m/s", ge=0)
+    speed: float = spec(83.333, unit="m/s", ge=0, le=300)              # 1080 km/h
     kind: Literal["constant", "accelerate", "brake"] = "constant"
-    rate: float = spec(0.0, unit="m/s²", ge=0)
-    start_time: float = spec(0.0, unit="s", ge=0)
-    target_speed: float | None = spec(None, unit="m/s", ge=0)
+    rate: float = spec(0.0, unit="m/s²", ge=0, le=20)
+    start_time: float = spec(0.0, unit="s", ge=0, le=3600)
+    target_speed: float | None = spec(None, unit="m/s", ge=0, le=300)
 
     def __post_init__(self) -> None:
         check(self)

@@ -36,24 +36,24 @@ class EarthquakeConfig:
 
     kind: Literal["none", "synthetic", "at2", "csv", "fema"] = "none"
     pga: float = spec(0.0, unit="m/s²", ge=0, le=30)
-    start_time: float = spec(0.0, unit="s", ge=0)
-    trigger_position: float = math.nan
+    start_time: float = spec(0.0, unit="s", ge=0, le=600)          # within the longest run
+    trigger_position: float = spec(math.nan, unit="m", ge=-1e5, le=1e5, nan_ok=True)   # as start_position
     duration: float = spec(20.0, unit="s", gt=0, le=300)
-    seed: int = spec(0, ge=0)
-    omega_g: float = spec(15.6, unit="rad/s", gt=0)
+    seed: int = spec(0, ge=0, le=2**63 - 1)
+    omega_g: float = spec(15.6, unit="rad/s", gt=0, le=300)       # soft soil ≈ 5, rock ≈ 30 rad/s
     zeta_g: float = spec(0.6, gt=0, lt=2)
-    t1: float = spec(2.0, unit="s", gt=0)
-    t2: float = spec(10.0, unit="s", gt=0)
-    c: float = spec(0.3, unit="1/s", ge=0)
-    components: tuple[float, float, float] = spec((0.0, 1.0, 0.5), ge=0)
+    t1: float = spec(2.0, unit="s", gt=0, le=300)                  # envelope times within the duration
+    t2: float = spec(10.0, unit="s", gt=0, le=300)
+    c: float = spec(0.3, unit="1/s", ge=0, le=100)                 # decay; 100/s ends the motion at t2
+    components: tuple[float, float, float] = spec((0.0, 1.0, 0.5), ge=0, le=1000)   # relative weights
     x: str | None = None
     y: str | None = None
     z: str | None = None
     file: str | None = None
     record: str | None = None
     record_set: str = "farfield"
-    window: tuple[float, float] | None = spec(None, unit="s", ge=0)
-    wave_speed: float = spec(0.0, unit="m/s", ge=0)
+    window: tuple[float, float] | None = spec(None, unit="s", ge=0, le=1000)   # as the longest record
+    wave_speed: float = spec(0.0, unit="m/s", ge=0, le=1e5)        # apparent speeds ≤ ~10 km/s
     support_files: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
@@ -67,6 +67,8 @@ class EarthquakeConfig:
             raise DefinitionError("record", "required for kind 'fema'", "an earthquake/station name or a record number")
         if self.kind == "synthetic" and not self.pga > 0:
             raise DefinitionError("pga", "a synthetic motion needs its PGA", "> 0 m/s²")
+        if self.kind == "synthetic" and not any(w > 0 for w in self.components):
+            raise DefinitionError("components", "a synthetic motion needs a component", "a weight > 0")
         if self.t2 < self.t1:
             raise DefinitionError("t2", f"{self.t2:g} s is before t1", f">= t1 = {self.t1:g} s")
 

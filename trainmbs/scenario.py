@@ -30,6 +30,14 @@ from .simulation import SolverSettings
 from .vehicle_types import load_vehicle
 
 HSLM_A = tuple(f"HSLM-A{k}" for k in range(1, 11))
+MAX_DURATION = 600.0
+"""Longest simulated run [s]: a train crossing a 100 km approach at 600 km/h; an earthquake record ≤ 300 s."""
+MAX_TAIL = 120.0
+"""Longest free-vibration tail [s]: at 0.5 % damping a 1 Hz deck has decayed to 2 % after 120 s."""
+MAX_TRACKS = 16
+"""Highest track index (each index is also checked against the bridge's tracks)."""
+MAX_SWEEP_SPEEDS = 10000
+"""Most speeds of one sweep (EN 1991-2 6.4.6 asks for steps fine enough near resonance, ~1 km/h)."""
 
 
 @dataclass(frozen=True)
@@ -42,9 +50,9 @@ class MovingLoadRun:
     train: str = "ICE3"
     speed_kmh: float = spec(300.0, unit="km/h", gt=0, le=1000)
     solver: Literal["exudyn", "modal"] = "exudyn"
-    track: int = spec(0, ge=0)
+    track: int = spec(0, ge=0, le=MAX_TRACKS)
     dt: float = spec(0.0, unit="s", ge=0, le=0.01)
-    tail: float = spec(1.0, unit="s", ge=0)
+    tail: float = spec(1.0, unit="s", ge=0, le=MAX_TAIL)
 
     def __post_init__(self) -> None:
         check(self)
@@ -58,16 +66,16 @@ class SweepRun:
     "ballasted" (3.5 m/s²) or "direct_fastening" (5 m/s²); ``workers`` processes (0 = all cores)."""
 
     trains: tuple[str, ...] = HSLM_A
-    speed_min_kmh: float = spec(140.0, unit="km/h", gt=0)
-    speed_max_kmh: float = spec(0.0, unit="km/h", ge=0)
+    speed_min_kmh: float = spec(140.0, unit="km/h", gt=0, le=1000)
+    speed_max_kmh: float = spec(0.0, unit="km/h", ge=0, le=1000)
     design_speed_kmh: float = spec(350.0, unit="km/h", gt=0, le=1000)
-    speed_step_kmh: float = spec(5.0, unit="km/h", gt=0)
+    speed_step_kmh: float = spec(5.0, unit="km/h", gt=0, le=1000)
     track_type: Literal["ballasted", "direct_fastening"] = "ballasted"
     solver: Literal["exudyn", "modal"] = "modal"
-    track: int = spec(0, ge=0)
+    track: int = spec(0, ge=0, le=MAX_TRACKS)
     dt: float = spec(0.0, unit="s", ge=0, le=0.01)
-    tail: float = spec(1.0, unit="s", ge=0)
-    workers: int = spec(0, ge=0)
+    tail: float = spec(1.0, unit="s", ge=0, le=MAX_TAIL)
+    workers: int = spec(0, ge=0, le=1024)        # processes; more than any workstation has cores
 
     def __post_init__(self) -> None:
         check(self)
@@ -78,6 +86,11 @@ class SweepRun:
         if self.max_speed_kmh < self.speed_min_kmh:
             raise DefinitionError("speed_max_kmh", f"{self.max_speed_kmh:g} km/h is below speed_min_kmh",
                                   f">= {self.speed_min_kmh:g} km/h")
+        n = (self.max_speed_kmh - self.speed_min_kmh) / self.speed_step_kmh + 1
+        if n > MAX_SWEEP_SPEEDS:
+            raise DefinitionError("speed_step_kmh", f"{n:.3g} speeds exceed the limit of {MAX_SWEEP_SPEEDS}",
+                                  f">= (max − min speed) / {MAX_SWEEP_SPEEDS - 1} = "
+                                  f"{(self.max_speed_kmh - self.speed_min_kmh) / (MAX_SWEEP_SPEEDS - 1):g} km/h")
 
     @property
     def max_speed_kmh(self) -> float:
@@ -101,14 +114,15 @@ class TrainRun:
 
     consist: str = ""
     cars: tuple[str, ...] = ()
-    track: int = spec(0, ge=0)
-    direction: int = 1
+    track: int = spec(0, ge=0, le=MAX_TRACKS)
+    direction: int = spec(1, ge=-1, le=1)
     speed_kmh: float = spec(300.0, unit="km/h", ge=0, le=1000)
     profile: Literal["constant", "accelerate", "brake"] = "constant"
     rate: float = spec(0.0, unit="m/s²", ge=0, le=20)
-    profile_start: float = spec(0.0, unit="s", ge=0)
+    profile_start: float = spec(0.0, unit="s", ge=0, le=MAX_DURATION)
     target_speed_kmh: float | None = spec(None, unit="km/h", ge=0, le=1000)
-    start_position: float = math.nan
+    # within 100 km of the bridge (the longest run, 600 s at 1000 km/h, covers 167 km)
+    start_position: float = spec(math.nan, unit="m", ge=-1e5, le=1e5, nan_ok=True)
     jacobs: bool = False
 
     def __post_init__(self) -> None:
@@ -131,8 +145,8 @@ class RunSettings:
     S1002/60E1 wheel–rail contact per wheel: multi-point Hertz normal forces, Kalker creep with
     spin and Shen–Hedrick–Elkins saturation, flange climb)."""
 
-    duration: float = spec(0.0, unit="s", ge=0)
-    tail: float = spec(0.5, unit="s", ge=0)
+    duration: float = spec(0.0, unit="s", ge=0, le=MAX_DURATION)
+    tail: float = spec(0.5, unit="s", ge=0, le=MAX_TAIL)
     tread: Literal["worn", "conical"] = "worn"
     spin: Literal["kinematic", "dynamic"] = "kinematic"
     lateral: Literal["guidance", "creep", "profile"] = "guidance"
@@ -152,9 +166,9 @@ class Output:
 
     format: Literal["parquet", "csv"] = "parquet"
     plots: bool = True
-    points: tuple[tuple[float, float], ...] = ()
+    points: tuple[tuple[float, float], ...] = spec((), unit="m", ge=-1e5, le=1e5, allow_empty=True)  # on the deck
     recording: bool = True
-    deck_scale: float = spec(100.0, gt=0)
+    deck_scale: float = spec(100.0, gt=0, le=1e6)    # 1 mm drawn as 1 km at most
 
     def __post_init__(self) -> None:
         check(self)
@@ -208,9 +222,10 @@ class Scenario:
                 target = tr.target_speed_kmh / 3.6 if tr.target_speed_kmh is not None else None
                 profile = SpeedProfile(speed=v0, kind=tr.profile, rate=tr.rate, start_time=tr.profile_start,
                                        target_speed=target)
-                cars = tuple(load_vehicle(n, base) for n in names)
             except DefinitionError as exc:
                 raise exc.with_prefix(f"trains[{i}]") from None
+            cars = tuple(_vehicle(n, base, f"trains[{i}].cars[{j}]" if tr.cars else f"trains[{i}].consist")
+                         for j, n in enumerate(names))
             start = tr.start_position
             if math.isnan(start):
                 start = -5.0 if tr.direction > 0 else self.bridge.length + 5.0
@@ -227,6 +242,15 @@ class Scenario:
     def sweep_trains(self, base: Path | None = None) -> list[LoadTrain]:
         """The trains of ``[sweep]``."""
         return [_train(n, base, self.bridge, f"sweep.trains[{i}]") for i, n in enumerate(self.sweep.trains)]
+
+
+def _vehicle(name: str, base: Path | None, field_name: str):
+    """A car by library name or TOML path; errors name ``field_name`` (and the file's field)."""
+    try:
+        return load_vehicle(name, base)
+    except DefinitionError as exc:
+        where = field_name if exc.field == "vehicle" else f"{field_name}: {exc.field}"
+        raise DefinitionError(where, exc.detail, exc.allowed) from None
 
 
 def _train(name: str, base: Path | None, bridge: BridgeDefinition, field_name: str) -> LoadTrain:

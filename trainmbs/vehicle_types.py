@@ -29,12 +29,14 @@ class Body:
     """A rigid body: mass [kg], roll/pitch/yaw inertias about its CoG [kg·m²], CoG height above
     the rail top [m], and drawing size (length, width, height) [m]."""
 
-    mass: float = spec(1000.0, unit="kg", gt=0)
-    Ixx: float = spec(1000.0, unit="kg·m²", gt=0)
-    Iyy: float = spec(1000.0, unit="kg·m²", gt=0)
-    Izz: float = spec(1000.0, unit="kg·m²", gt=0)
-    cog_height: float = spec(1.5, unit="m")
-    size: tuple[float, float, float] = spec((3.0, 2.0, 1.0), unit="m", gt=0)
+    # heaviest rail vehicles ≈ 500 t (Schnabel wagons); inertias of 500 t over 100 m; heights and
+    # sizes of a body at most 100 m long and 10 m above the rail
+    mass: float = spec(1000.0, unit="kg", gt=0, le=5e5)
+    Ixx: float = spec(1000.0, unit="kg·m²", gt=0, le=1e9)
+    Iyy: float = spec(1000.0, unit="kg·m²", gt=0, le=1e9)
+    Izz: float = spec(1000.0, unit="kg·m²", gt=0, le=1e9)
+    cog_height: float = spec(1.5, unit="m", ge=-10, le=10)
+    size: tuple[float, float, float] = spec((3.0, 2.0, 1.0), unit="m", gt=0, le=100)
 
     def __post_init__(self) -> None:
         check(self)
@@ -46,14 +48,15 @@ class Suspension:
     element (per axle box for the primary, per side for the secondary level), lateral half spacing
     of the elements [m] and their height above the rail top [m]."""
 
-    kx: float = spec(0.0, unit="N/m", ge=0)
-    ky: float = spec(0.0, unit="N/m", ge=0)
-    kz: float = spec(1e6, unit="N/m", gt=0)
-    cx: float = spec(0.0, unit="N·s/m", ge=0)
-    cy: float = spec(0.0, unit="N·s/m", ge=0)
-    cz: float = spec(0.0, unit="N·s/m", ge=0)
-    half_spacing: float = spec(1.0, unit="m", ge=0)
-    height: float = spec(0.46, unit="m")
+    # stiffnesses up to 1e10 N/m (100 × the stiffest traction links), dampings up to 1e8 N·s/m
+    kx: float = spec(0.0, unit="N/m", ge=0, le=1e10)
+    ky: float = spec(0.0, unit="N/m", ge=0, le=1e10)
+    kz: float = spec(1e6, unit="N/m", gt=0, le=1e10)
+    cx: float = spec(0.0, unit="N·s/m", ge=0, le=1e8)
+    cy: float = spec(0.0, unit="N·s/m", ge=0, le=1e8)
+    cz: float = spec(0.0, unit="N·s/m", ge=0, le=1e8)
+    half_spacing: float = spec(1.0, unit="m", ge=0, le=5)
+    height: float = spec(0.46, unit="m", ge=-10, le=10)
 
     def __post_init__(self) -> None:
         check(self)
@@ -66,13 +69,13 @@ class Dampers:
     spacing [m]; anti-roll bar per bogie [N·m/rad]; lateral bump stop clearance [m] and stiffness
     [N/m] (0 = none)."""
 
-    lateral: float = spec(0.0, unit="N·s/m", ge=0)
-    yaw: float = spec(0.0, unit="N·s/m", ge=0)
-    yaw_series_stiffness: float = spec(0.0, unit="N/m", ge=0)
-    yaw_half_spacing: float = spec(1.35, unit="m", gt=0)
-    anti_roll: float = spec(0.0, unit="N·m/rad", ge=0)
-    bump_stop_clearance: float = spec(0.04, unit="m", gt=0)
-    bump_stop_stiffness: float = spec(0.0, unit="N/m", ge=0)
+    lateral: float = spec(0.0, unit="N·s/m", ge=0, le=1e8)          # as Suspension
+    yaw: float = spec(0.0, unit="N·s/m", ge=0, le=1e8)
+    yaw_series_stiffness: float = spec(0.0, unit="N/m", ge=0, le=1e10)
+    yaw_half_spacing: float = spec(1.35, unit="m", gt=0, le=5)
+    anti_roll: float = spec(0.0, unit="N·m/rad", ge=0, le=1e10)
+    bump_stop_clearance: float = spec(0.04, unit="m", gt=0, le=1)
+    bump_stop_stiffness: float = spec(0.0, unit="N/m", ge=0, le=1e10)
 
     def __post_init__(self) -> None:
         check(self)
@@ -94,19 +97,20 @@ class VehicleType:
     name: str = "car"
     kind: Kind = "car_3d"
     source: str = ""
-    length: float = spec(25.0, unit="m", gt=0)
-    bogie_centre_distance: float = spec(17.5, unit="m", ge=0)
-    wheelbase: float = spec(2.5, unit="m", ge=0)
-    wheel_radius: float = spec(0.46, unit="m", gt=0)
-    contact_half_spacing: float = spec(0.75, unit="m", gt=0)
+    # a car at most 100 m long (longest cars ≈ 40 m); wheels up to 1.5 m radius (steam drivers ≈ 1.1 m)
+    length: float = spec(25.0, unit="m", gt=0, le=100)
+    bogie_centre_distance: float = spec(17.5, unit="m", ge=0, le=100)
+    wheelbase: float = spec(2.5, unit="m", ge=0, le=100)
+    wheel_radius: float = spec(0.46, unit="m", gt=0, le=1.5)
+    contact_half_spacing: float = spec(0.75, unit="m", gt=0, le=1.5)
     car_body: Body = dataclasses.field(default_factory=Body)
     bogie: Body = dataclasses.field(default_factory=lambda: Body(mass=2400.0, cog_height=0.5, size=(3.0, 2.0, 0.5)))
     wheelset: Body = dataclasses.field(default_factory=lambda: Body(mass=1800.0, cog_height=0.46, size=(0.92, 2.0, 0.92)))
     primary: Suspension = dataclasses.field(default_factory=Suspension)
     secondary: Suspension = dataclasses.field(default_factory=lambda: Suspension(height=0.8))
     dampers: Dampers = dataclasses.field(default_factory=Dampers)
-    unsprung_mass: float = spec(0.0, unit="kg", ge=0)
-    load: float = spec(0.0, unit="N", ge=0)
+    unsprung_mass: float = spec(0.0, unit="kg", ge=0, le=1e5)
+    load: float = spec(0.0, unit="N", ge=0, le=5e6)          # axle force; heavy haul ≈ 0.4 MN
 
     def __post_init__(self) -> None:
         check(self)
@@ -196,8 +200,9 @@ def load_vehicle(name: str, base: Path | None = None) -> VehicleType:
             path = base / path
         data = load_toml(path)
         vehicles = data.get("vehicle", [])
-        if not vehicles:
-            raise DefinitionError(str(path), "no [[vehicle]] table in the file")
+        if not vehicles or not isinstance(vehicles, list) or not isinstance(vehicles[0], dict):
+            raise DefinitionError(str(path), "no [[vehicle]] table in the file",
+                                  "[[vehicle]] (an array of tables: note the double brackets)")
         return vehicle_from_mapping(vehicles[0], f"{path.name}:vehicle[0]")
     lib = _library()
     key = name.upper()
