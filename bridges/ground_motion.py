@@ -8,8 +8,10 @@ baseline correction so that the ground ends at rest.
 """
 from __future__ import annotations
 
+import io
 import math
 import re
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,6 +20,7 @@ from scipy import signal
 from scipy.integrate import cumulative_trapezoid
 
 from .errors import DefinitionError
+from .schema import quote, read_text
 
 G = 9.80665  # m/s² per g (PEER records are in g)
 
@@ -127,29 +130,53 @@ def read_at2(path: str | Path) -> tuple[float, np.ndarray, str]:
     """One PEER ``.AT2`` component: (dt [s], acceleration [m/s²], title). Both header layouts
     (NGA-West2 ``NPTS= n, DT= dt SEC`` and NGA-West1 ``n dt NPTS, DT``) are read; units must be g."""
     path = Path(path)
-    try:
-        lines = path.read_text(errors="replace").splitlines()
-    except FileNotFoundError:
-        raise DefinitionError(str(path), "file not found") from None
+    lines = read_text(path, strict=False).splitlines()
     if len(lines) < 5:
         raise DefinitionError(str(path), "too short for a PEER AT2 file (4 header lines + data)")
     if "UNITS OF G" not in lines[2].upper():
-        raise DefinitionError(str(path), f"line 3 does not say 'UNITS OF G': {lines[2].strip()!r}",
+        raise DefinitionError(str(path), f"line 3 does not say 'UNITS OF G': {quote(lines[2])}",
                               "PEER acceleration files in g")
     m = _NPTS_WEST2.search(lines[3]) or _NPTS_WEST1.search(lines[3])
-    if not m:
-        raise DefinitionError(str(path), f"line 4 has no NPTS/DT: {lines[3].strip()!r}",
-                              "'NPTS= n, DT= dt SEC' or 'n dt NPTS, DT'")
-    npts, dt = int(m.group(1)), float(m.group(2))
-    if npts < 2 or not dt > 0:
-        raise DefinitionError(str(path), f"NPTS = {npts}, DT = {dt}", "NPTS >= 2, DT > 0")
+    try:
+        npts, dt = int(m.group(1)), float(m.group(2))
+    except (AttributeError, ValueError):
+        raise DefinitionError(str(path), f"line 4 has no NPTS/DT: {quote(lines[3])}",
+                              "'NPTS= n, DT= dt SEC' or 'n dt NPTS, DT'") from None
+    _check_record_grid(path, npts, dt)
     try:
         values = np.array(" ".join(lines[4:]).split(), float)
-    except ValueError as exc:
-        raise DefinitionError(str(path), f"non-numeric data: {exc}") from None
+    except ValueError:
+        bad = next(v for v in " ".join(lines[4:]).split() if not _is_float(v))
+        raise DefinitionError(str(path), f"non-numeric data: {quote(bad, 20)}", "numbers in g") from None
     if len(values) < npts:
         raise DefinitionError(str(path), f"{len(values)} values for NPTS = {npts}", f">= {npts} values")
+    if not np.all(np.isfinite(values[:npts])):
+        raise DefinitionError(str(path), "non-finite acceleration values", "finite numbers in g")
     return dt, values[:npts] * G, lines[1].strip()
+
+
+MAX_RECORD_SECONDS = 1000.0
+"""Longest record accepted [s] (the longest strong-motion records, e.g. Tohoku 2011, last ≈ 300 s)."""
+MAX_RECORD_DT = 0.1
+"""Coarsest record step accepted [s]: 10 Hz sampling still resolves the 0.1–5 Hz of strong motion."""
+
+
+def _check_record_grid(path: Path, npts: int, dt: float) -> None:
+    """Refuse record grids that are not records: too few points, a step that is not a positive
+    number up to :data:`MAX_RECORD_DT`, or longer than :data:`MAX_RECORD_SECONDS`."""
+    if npts < 2 or not 0 < dt <= MAX_RECORD_DT:
+        raise DefinitionError(str(path), f"NPTS = {npts}, DT = {dt:g} s", f"NPTS >= 2, 0 < DT <= {MAX_RECORD_DT:g} s")
+    if (npts - 1) * dt > MAX_RECORD_SECONDS:
+        raise DefinitionError(str(path), f"the record lasts {(npts - 1) * dt:g} s",
+                              f"<= {MAX_RECORD_SECONDS:g} s (NPTS × DT)")
+
+
+def _is_float(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def from_at2(x: str | Path | None = None, y: str | Path | None = None, z: str | Path | None = None,
@@ -176,20 +203,27 @@ def from_at2(x: str | Path | None = None, y: str | Path | None = None, z: str | 
 def from_csv(path: str | Path, name: str = "") -> GroundMotion:
     """A motion from a CSV with header ``t,ax,ay,az`` (s, m/s²) on a uniform time grid."""
     path = Path(path)
-    try:
-        data = np.genfromtxt(path, delimiter=",", names=True)
-    except (OSError, FileNotFoundError):
-        raise DefinitionError(str(path), "file not found") from None
-    except ValueError as exc:
-        raise DefinitionError(str(path), f"malformed CSV: {exc}") from None
+    text = read_text(path)
     need = ("t", "ax", "ay", "az")
+    if not text.strip():
+        raise DefinitionError(str(path), "empty file", "a header t,ax,ay,az (s, m/s²) and the samples")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")            # an empty file warns before it fails
+            data = np.genfromtxt(io.StringIO(text), delimiter=",", names=True)
+    except (ValueError, IndexError) as exc:
+        raise DefinitionError(str(path), f"malformed CSV: {quote(str(exc), 80)}", "t,ax,ay,az (s, m/s²)") from None
     if data.dtype.names is None or any(n not in data.dtype.names for n in need):
-        raise DefinitionError(str(path), f"header {data.dtype.names}", "t,ax,ay,az (s, m/s²)")
+        got = ",".join(data.dtype.names) if data.dtype.names else "none"
+        raise DefinitionError(str(path), f"header {quote(got)}", "t,ax,ay,az (s, m/s²)")
     t = np.atleast_1d(data["t"])
     d = np.diff(t)
     if len(t) < 2 or not np.all(np.isfinite(t)) or np.any(d <= 0) or not np.allclose(d, d[0], rtol=1e-6):
         raise DefinitionError(str(path), "times are not uniform and increasing", "a constant time step")
+    _check_record_grid(path, len(t), float(d[0]))
     acc = np.column_stack([np.atleast_1d(data[n]) for n in need[1:]])
+    if not np.all(np.isfinite(acc)):
+        raise DefinitionError(str(path), "missing or non-finite accelerations", "finite numbers in m/s²")
     return GroundMotion(float(d[0]), acc, name or path.stem, f"CSV {path.name}")
 
 

@@ -20,6 +20,7 @@ Masses become forces with the file's ``gravity_m_s2`` [m/s²].
 from __future__ import annotations
 
 import csv
+import io
 import math
 from dataclasses import dataclass
 from functools import lru_cache
@@ -30,7 +31,7 @@ from typing import Any, Iterable
 import numpy as np
 
 from .errors import DefinitionError
-from .schema import load_toml
+from .schema import load_toml, read_text
 
 _HSLM_FILE = "hslm.toml"
 _CSV_HEADERS = (("position_m", "load_N"), ("position", "load"))
@@ -316,11 +317,9 @@ def read_csv(path: str | Path) -> LoadTrain:
     shifted so that the first axle is at 0 m. The train is named after the file stem.
     """
     path = Path(path)
-    if not path.is_file():
-        raise DefinitionError(str(path), "CSV file not found", "an existing .csv file")
-    with path.open(newline="", encoding="utf-8-sig") as fh:
-        rows = [(i, row) for i, row in enumerate(csv.reader(fh), start=1)
-                if row and any(c.strip() for c in row) and not row[0].lstrip().startswith("#")]
+    text = read_text(path)
+    rows = [(i, row) for i, row in enumerate(csv.reader(io.StringIO(text, newline="")), start=1)
+            if row and any(c.strip() for c in row) and not row[0].lstrip().startswith("#")]
     allowed = " or ".join(",".join(h) for h in _CSV_HEADERS)
     if not rows:
         raise DefinitionError(str(path), "empty CSV file", f"header {allowed} and one axle a line")

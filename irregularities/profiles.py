@@ -32,6 +32,7 @@ from scipy import fft as sfft
 from scipy import interpolate, signal
 
 from bridges.errors import DefinitionError
+from bridges.schema import read_text
 
 from .defects import Defect, rail_contribution
 from .spectra import Spectrum
@@ -413,10 +414,7 @@ class TrackIrregularity:
         y_right_m (any order; '#' lines are comments), values in m, positions strictly increasing.
         Slopes are not stored: :meth:`at` then uses a cubic spline. Errors name the line and column."""
         path = Path(path)
-        try:
-            text = path.read_text("utf-8")
-        except FileNotFoundError:
-            raise DefinitionError(str(path), "file not found") from None
+        text = read_text(path)
         rows = [(n, ln) for n, ln in enumerate(text.splitlines(), 1)
                 if ln.strip() and not ln.lstrip().startswith("#")]
         if not rows:

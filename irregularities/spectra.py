@@ -24,7 +24,7 @@ import tomllib
 from scipy import integrate
 
 from bridges.errors import DefinitionError
-from bridges.schema import check_choice
+from bridges.schema import check_choice, read_text
 
 COMPONENTS = ("vertical", "alignment", "cross_level", "gauge")
 """Irregularity components: vertical profile, alignment (lateral), cross-level (height difference
@@ -317,10 +317,7 @@ def table(source: str | Path | tuple[Sequence[float], Sequence[float]], componen
 
 
 def _read_table_csv(path: Path) -> tuple[str, np.ndarray, np.ndarray]:
-    try:
-        lines = path.read_text("utf-8").splitlines()
-    except FileNotFoundError:
-        raise DefinitionError(str(path), "file not found") from None
+    lines = read_text(path).splitlines()
     rows = [(n, ln) for n, ln in enumerate(lines, 1) if ln.strip() and not ln.lstrip().startswith("#")]
     if not rows:
         raise DefinitionError(str(path), "empty spectrum table")
