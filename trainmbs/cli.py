@@ -2,12 +2,14 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from bridges.errors import DefinitionError, SolverError
+from bridges.schema import check_number, quote
 
 
 def _bar(total: float, unit: str, desc: str):
@@ -32,14 +34,21 @@ def _sim_progress():
 
 
 def _count_progress(unit: str, desc: str):
-    """A progress callback (done, total) drawing a tqdm bar of finished runs, and its close."""
-    from tqdm import tqdm
-    bar = tqdm(unit=unit, desc=desc, file=sys.stderr)
+    """A progress callback (done, total) drawing a tqdm bar of finished runs, and its close; the bar
+    appears at the first report, so input errors found before print without one."""
+    state = {"bar": None}
 
     def progress(done: int, total: int) -> None:
-        bar.total = total
-        bar.update(done - bar.n)
-    return progress, bar.close
+        if state["bar"] is None:
+            from tqdm import tqdm
+            state["bar"] = tqdm(unit=unit, desc=desc, file=sys.stderr)
+        state["bar"].total = total
+        state["bar"].update(done - state["bar"].n)
+
+    def close() -> None:
+        if state["bar"] is not None:
+            state["bar"].close()
+    return progress, close
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -100,22 +109,80 @@ def cmd_irregularity(args: argparse.Namespace) -> int:
     return 0
 
 
-def _grid(text: str, field: str) -> list[float]:
-    """'a:b:step' or 'a,b,c' → values."""
+MAX_GRID = 1000
+"""Most values of one grid option (a 1000 × 1000 quake map is already 10⁶ runs)."""
+
+
+def _grid(text: str, field: str, lo: float, hi: float, unit: str) -> list[float]:
+    """'a:b:step' or 'a,b,c' → values, each finite in [lo, hi] (``unit``), at most :data:`MAX_GRID`."""
+    allowed = f"'a:b:step' (step > 0) or 'a,b,c' with values in {lo:g} … {hi:g} {unit}"
     try:
+        parts = [float(v) for v in text.split(":" if ":" in text else ",")]
         if ":" in text:
-            a, b, step = (float(v) for v in text.split(":"))
-            return [float(v) for v in np.arange(a, b + 0.5 * step, step)]
-        return [float(v) for v in text.split(",")]
+            a, b, step = parts
     except ValueError:
-        raise DefinitionError(field, f"{text!r} is not a list", "'a:b:step' or 'a,b,c'") from None
+        raise DefinitionError(field, f"{quote(text)} is not a list of numbers", allowed) from None
+    if not all(math.isfinite(v) for v in parts):
+        raise DefinitionError(field, f"{quote(text)} has a non-finite number", allowed)
+    if ":" in text:
+        if not step > 0 or b < a:
+            raise DefinitionError(field, f"{quote(text)} is not an increasing range", allowed)
+        n = math.floor((b - a) / step + 0.5 + 1e-9) + 1
+        if n > MAX_GRID:
+            raise DefinitionError(field, f"{quote(text)} has {n:.3g} values", f"at most {MAX_GRID}")
+        parts = [float(v) for v in a + step * np.arange(n) if v <= b + 0.5 * step]
+    if len(parts) > MAX_GRID:
+        raise DefinitionError(field, f"{len(parts)} values", f"at most {MAX_GRID}")
+    bad = [v for v in parts if not lo <= v <= hi]
+    if bad:
+        raise DefinitionError(field, f"{bad[0]:g} {unit} is out of range", allowed)
+    return parts
+
+
+def _option(convert, *args):
+    """An argparse ``type`` that reports a :class:`DefinitionError` of ``convert`` as the option's
+    error (exit 2 with the allowed range, before any work starts)."""
+    def parse(text: str):
+        try:
+            return convert(text, *args)
+        except DefinitionError as exc:
+            raise argparse.ArgumentTypeError(f"{exc.detail} (allowed: {exc.allowed})") from None
+    parse.__name__ = convert.__name__.strip("_")
+    return parse
+
+
+def _number(text: str, field: str, gt: float | None, le: float, unit: str) -> float:
+    """A finite number option in its range (``gt`` None: >= 0)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise DefinitionError(field, f"{quote(text)} is not a number", "a number") from None
+    check_number(field, value, unit=unit, gt=gt, ge=None if gt is not None else 0.0, le=le)
+    return value
+
+
+def _count(text: str, field: str, le: int) -> int:
+    """A whole-number option in 0 … ``le``."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise DefinitionError(field, f"{quote(text)} is not a whole number", f"0 … {le}") from None
+    check_number(field, value, ge=0, le=le)
+    return value
+
+
+def _out_folder(text: str) -> str:
+    """An output folder: must not be an existing file."""
+    if Path(text).exists() and not Path(text).is_dir():
+        raise DefinitionError("--out", f"{quote(text)} is an existing file", "a folder (new or existing)")
+    return text
 
 
 def cmd_quake_map(args: argparse.Namespace) -> int:
     from .quake_map import quake_map
     progress, close = _count_progress("run", "quake map")
     try:
-        s = quake_map(args.scenario, args.out, _grid(args.pga, "--pga"), _grid(args.speeds, "--speeds"),
+        s = quake_map(args.scenario, args.out, args.pga, args.speeds,
                       workers=args.workers, progress=progress)
     finally:
         close()
@@ -146,38 +213,46 @@ def cmd_trains(args: argparse.Namespace) -> int:
     return 0
 
 
+OUT = _option(_out_folder)
+WORKERS = _option(_count, "--workers", 1024)      # as sweep.workers
+
+
 def parser() -> argparse.ArgumentParser:
     """The argument parser of the ``trainmbs`` command."""
     p = argparse.ArgumentParser(prog="trainmbs", description="Railway vehicle–bridge interaction simulator")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run the scenario's trains over the bridge (default: built-in scenario)")
     r.add_argument("scenario", nargs="?", default=None, help="scenario TOML (default: built-in)")
-    r.add_argument("--out", default="out", help="output folder (default: out)")
+    r.add_argument("--out", default="out", type=OUT, help="output folder (default: out)")
     r.add_argument("--spawn", action="store_true", help="also stream the recording to a new rerun viewer")
     r.add_argument("--connect", default=None, metavar="URL", help="also stream to a running rerun viewer")
     r.set_defaults(func=cmd_run)
     ml = sub.add_parser("moving-load", help="run the scenario's [moving_load] case (axle forces)")
     ml.add_argument("scenario", nargs="?", default=None)
-    ml.add_argument("--out", default="out-moving-load")
+    ml.add_argument("--out", default="out-moving-load", type=OUT)
     ml.add_argument("--solver", choices=["exudyn", "modal"], default=None, help="override [moving_load].solver")
     ml.set_defaults(func=cmd_moving_load)
     s = sub.add_parser("sweep", help="EN 1991-2 dynamic check: trains × speeds")
     s.add_argument("scenario", nargs="?", default=None)
-    s.add_argument("--out", default="out-sweep")
+    s.add_argument("--out", default="out-sweep", type=OUT)
     s.add_argument("--solver", choices=["exudyn", "modal"], default=None)
-    s.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    s.add_argument("--workers", type=WORKERS, default=None, help="processes (default: all cores)")
     s.set_defaults(func=cmd_sweep)
     ir = sub.add_parser("irregularity", help="generate the scenario's irregularity profiles and PSD check")
     ir.add_argument("scenario", nargs="?", default=None)
-    ir.add_argument("--out", default="out-irregularity")
-    ir.add_argument("--length", type=float, default=2000.0, help="profile length [m] (default 2000)")
+    ir.add_argument("--out", default="out-irregularity", type=OUT)
+    ir.add_argument("--length", type=_option(_number, "--length", 0.0, 1e5, "m"), default=2000.0,
+                    help="profile length [m] (default 2000, at most 100 km)")
     ir.set_defaults(func=cmd_irregularity)
     q = sub.add_parser("quake-map", help="earthquake running-safety map: PGA × speed grid")
     q.add_argument("scenario", nargs="?", default=None)
-    q.add_argument("--out", default="out-quake-map")
-    q.add_argument("--pga", default="0.5:3:0.5", help="PGA values [m/s²]: 'a:b:step' or 'a,b,c'")
-    q.add_argument("--speeds", default="0:300:50", help="speeds [km/h]: 'a:b:step' or 'a,b,c' (0 = idle train)")
-    q.add_argument("--workers", type=int, default=None)
+    q.add_argument("--out", default="out-quake-map", type=OUT)
+    # ranges as the scenario fields earthquake.pga and trains.speed_kmh
+    q.add_argument("--pga", default="0.5:3:0.5", type=_option(_grid, "--pga", 0.0, 30.0, "m/s²"),
+                   help="PGA values [m/s²]: 'a:b:step' or 'a,b,c'")
+    q.add_argument("--speeds", default="0:300:50", type=_option(_grid, "--speeds", 0.0, 1000.0, "km/h"),
+                   help="speeds [km/h]: 'a:b:step' or 'a,b,c' (0 = idle train)")
+    q.add_argument("--workers", type=WORKERS, default=None)
     q.set_defaults(func=cmd_quake_map)
     m = sub.add_parser("modes", help="print the bridge's natural frequencies")
     m.add_argument("scenario", nargs="?", default=None)
