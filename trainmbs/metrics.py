@@ -178,13 +178,14 @@ def analyse(model: Model, raw: RawHistories, simulated: float) -> tuple[dict[str
                                          {"units": "m/s²", "long_name": "largest |vertical deck acceleration| over the deck"})
         data["modal_coordinates"] = (("time", "mode"), raw.q, {"units": "m·√kg", "long_name": "bridge modal coordinates"})
         peak_dyn, peak_stat = np.max(np.abs(dyn), axis=0), np.max(np.abs(crawl), axis=0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            daf = peak_dyn / peak_stat
+        # a response the static train never loads (an idle train off the bridge, a span not yet
+        # reached) has no DAF: null in summary.json, never NaN or inf
+        daf = [float(d) / float(st) if st > 0 else None for d, st in zip(peak_dyn, peak_stat)]
         uz = [n for n in names if n.endswith(".uz")]
         summary["deck"] = {
             "peak_displacement_m": float(max(np.max(np.abs(dyn[:, names.index(n)])) for n in uz)),
             "peak_acceleration_m_s2": float(np.max(np.abs(acc))) if acc.size else 0.0,
-            "daf": {n: float(d) for n, d in zip(names, daf)},
+            "daf": dict(zip(names, daf)),
             "peak": {n: float(d) for n, d in zip(names, peak_dyn)},
             "peak_static": {n: float(d) for n, d in zip(names, peak_stat)},
             "response_units": {n: basis.responses[n].unit for n in names},
