@@ -36,8 +36,8 @@ from .profiles import TrackIrregularity, default_bins, ifft_profile, spectral_re
 from .spectra import COMPONENTS, SPECTRA, Spectrum, available_components, spectrum, table
 
 LEVELS = {"german": ("low", "high"), "sncf": ("good", "poor")}
-MAX_BINS = 1 << 18
-"""Most cosine-sum bins (16 × the largest default, profiles.default_bins)."""
+MAX_BINS = 1 << 17
+"""Most cosine-sum bins (8 × the largest default, profiles.default_bins)."""
 MAX_POINTS = 4_000_000
 """Most profile points of one track (1000 km at the default dx = 0.25 m)."""
 MAX_WORK_BYTES = 2 << 30
