@@ -10,6 +10,7 @@ from __future__ import annotations
 import codecs
 import dataclasses
 import difflib
+import functools
 import math
 import tomllib
 import types
@@ -59,19 +60,18 @@ def _range_text(meta: typing.Mapping[str, Any]) -> str:
 def _check_number(name: str, value: Any, meta: typing.Mapping[str, Any]) -> None:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise DefinitionError(name, f"expected a number, got {value!r}", _range_text(meta))
-    allowed = _range_text(meta)
     if isinstance(value, float) and math.isnan(value) and meta.get("nan_ok"):
         return
     if value == math.inf and meta.get("inf_ok"):
         return
     if isinstance(value, float) and not math.isfinite(value):
-        raise DefinitionError(name, f"{value!r} is not finite", allowed)
+        raise DefinitionError(name, f"{value!r} is not finite", _range_text(meta))
     bad = ((meta.get("gt") is not None and not value > meta["gt"])
            or (meta.get("ge") is not None and not value >= meta["ge"])
            or (meta.get("lt") is not None and not value < meta["lt"])
            or (meta.get("le") is not None and not value <= meta["le"]))
     if bad:
-        raise DefinitionError(name, f"{value!r} is out of range", allowed)
+        raise DefinitionError(name, f"{value!r} is out of range", _range_text(meta))
 
 
 def check_number(name: str, value: Any, *, unit: str = "", gt: float | None = None, ge: float | None = None,
@@ -174,9 +174,15 @@ def _convert(tp: Any, value: Any, path: str) -> Any:
     return value
 
 
+@functools.lru_cache(maxsize=None)
+def _hints(cls: type) -> dict[str, Any]:
+    """Resolved field types of a dataclass (cached: resolving them dominates loading a scenario)."""
+    return get_type_hints(cls)
+
+
 def from_mapping(cls: type[T], data: typing.Mapping[str, Any], path: str = "") -> T:
     """Build dataclass ``cls`` from ``data``; unknown keys and bad values raise :class:`DefinitionError`."""
-    hints = get_type_hints(cls)
+    hints = _hints(cls)
     names = {f.name for f in dataclasses.fields(cls) if f.init}
     for key in data:
         if key not in names:

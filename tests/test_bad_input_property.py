@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any, Literal, get_args, get_origin, get_type_hints
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from bridges import ground_motion, load_trains
@@ -36,12 +36,13 @@ BASE: dict[str, Any] = {
                             {"kind": "roller"}],
                "tracks": [{"eccentricity": 0.0}], "sections": [3.0]},
     "trains": [{"cars": ["car.toml"], "speed_kmh": 100.0, "start_position": -2.0}],
-    "irregularity": {"kind": "spectrum", "spectrum": "german", "dx": 0.25, "ramp": 2.0,
+    "irregularity": {"kind": "spectrum", "spectrum": "german", "dx": 0.25, "ramp": 2.0, "n_bins": 64,
                      "defects": [{"kind": "sinusoid", "amplitude": 1e-3, "wavelength": 5.0, "length": 10.0},
                                  {"kind": "cosine_dip", "depth": 1e-3, "length": 0.5, "position": 6.0},
                                  {"kind": "step", "height": 1e-3, "position": 8.0}]},
     "earthquake": {"kind": "synthetic", "pga": 1.0, "duration": 0.5, "t1": 0.1, "t2": 0.3},
     "run": {"duration": 0.3},
+    "solver": {"step": 0.005},
     "moving_load": {"train": "HSLM-A1", "speed_kmh": 200.0, "solver": "modal"},
     "sweep": {"trains": ["HSLM-A1"], "speed_min_kmh": 200.0, "speed_max_kmh": 240.0, "speed_step_kmh": 20.0},
     "output": {"points": [[6.0, 0.0]]},
@@ -426,6 +427,49 @@ def test_random_file_contents_name_the_file(reader, content, tmp_path_factory):
     p = tmp_path_factory.mktemp("f") / reader
     p.write_bytes(content)
     assert _read(reader, p) in ("ok", "named")
+
+
+# --- end to end: a few short CLI runs -------------------------------------------------------
+RUN = {"name": "e2e", "trains": [{"cars": ["MOVING-MASS-10T"], "speed_kmh": 100.0}],
+       "bridge": {"spans": [12.0], "section": {"width": 4.0, "height": 1.2}, "modes": {"count": 4}},
+       "run": {"duration": 0.2}, "output": {"plots": False, "recording": False}}
+RUN_CASES = st.one_of(
+    st.tuples(st.just(("trains", 0, "speed_kmh")), st.sampled_from([0.0, 300.0, math.nan, 1e300, -1.0])),
+    st.tuples(st.just(("trains", 0, "direction")), st.sampled_from([-1, 0, 2])),
+    st.tuples(st.just(("trains", 0, "start_position")), st.sampled_from([math.nan, 6.0, -math.inf, 1e300])),
+    st.tuples(st.just(("irregularity", "defects")),
+              st.sampled_from([[{"kind": "cosine_dip", "depth": d, "length": 0.5, "position": 3.0}]
+                               for d in (2e-3, -2e-3, math.nan)])))
+
+
+def _no_nan(text: str) -> Any:
+    def bad(token: str) -> Any:
+        raise AssertionError(f"{token} in summary.json")
+    import json
+    return json.loads(text, parse_constant=bad)
+
+
+@pytest.mark.slow
+@settings(deadline=None, derandomize=True, max_examples=6,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(case=RUN_CASES)
+@example(case=(("trains", 0, "speed_kmh"), 0.0))         # idle train: DAF was NaN
+@example(case=(("trains", 0, "direction"), -1))           # backwards: DAF was NaN
+@example(case=(("irregularity", "defects"), [{"kind": "cosine_dip", "depth": -2e-3, "length": 0.5, "position": 3.0}]))
+def test_short_cli_runs_end_finite_or_exit_2(case, tmp_path_factory, capsys):
+    """``trainmbs run`` on a 0.2 s run: exit 0 with a summary.json free of NaN/inf (an idle or
+    backwards train's DAF is null), or exit 2 naming the field; never a traceback or exit 3."""
+    from trainmbs.cli import main
+    keys, value = case
+    folder = tmp_path_factory.mktemp("run")
+    (folder / "s.toml").write_text(to_toml(set_path(RUN, keys, value)), "utf-8")
+    code = main(["run", str(folder / "s.toml"), "--out", str(folder / "out")])
+    err = capsys.readouterr().err
+    if code == 2:
+        assert keys[-1] in err, err
+    else:
+        assert code == 0, err
+        _no_nan((folder / "out" / "summary.json").read_text())
 
 
 if __name__ == "__main__":       # outcome counts of the fixed value set (issue 12 report)

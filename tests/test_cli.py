@@ -90,3 +90,39 @@ def test_bad_scenario_exits_2_naming_field(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "bridge.spans[0]" in err and "> 0 m" in err
     assert not (tmp_path / "o").exists()
+
+
+# --- issue 11/12: options and input errors before any progress bar -----------------------------
+@pytest.mark.parametrize("argv, option, message", [
+    (["quake-map", "--pga", "0.5:1:0"], "--pga", "is not an increasing range"),      # was ZeroDivisionError
+    (["quake-map", "--pga", "nan,1"], "--pga", "non-finite"),
+    (["quake-map", "--pga", "40"], "--pga", "0 … 30 m/s²"),
+    (["quake-map", "--speeds", "0:1e9:0.001"], "--speeds", "at most 1000"),
+    (["quake-map", "--speeds", "0:300"], "--speeds", "not a list of numbers"),
+    (["quake-map", "--workers", "-1"], "--workers", ">= 0"),
+    (["irregularity", "--length", "2e7"], "--length", "<= 100000 m"),              # tried to allocate GiB
+    (["irregularity", "--length", "nan"], "--length", "not finite"),
+    (["irregularity", "--length", "-5"], "--length", "> 0 m"),
+    (["sweep", "--workers", "1e300"], "--workers", "not a whole number"),
+])
+def test_bad_options_exit_2_naming_the_option(argv, option, message, capsys, tmp_path):
+    with pytest.raises(SystemExit) as exc:
+        main(argv + ["--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and f"argument {option}" in err and message in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_existing_file_as_out_exits_2(tmp_path, capsys):
+    (tmp_path / "o").write_text("x")
+    with pytest.raises(SystemExit) as exc:
+        main(["run", "--out", str(tmp_path / "o")])
+    assert exc.value.code == 2 and "is an existing file" in capsys.readouterr().err
+
+
+def test_sweep_input_error_prints_before_any_progress_bar(tmp_path, capsys):
+    p = tmp_path / "bad.toml"
+    p.write_text("[sweep]\nspeed_step_kmh = 0.0\n")
+    assert main(["sweep", str(p), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: sweep.speed_step_kmh") and "sweep:" not in err
