@@ -130,7 +130,7 @@ def _grid(text: str, field: str, lo: float, hi: float, unit: str) -> list[float]
         n = math.floor((b - a) / step + 0.5 + 1e-9) + 1
         if n > MAX_GRID:
             raise DefinitionError(field, f"{quote(text)} has {n:.3g} values", f"at most {MAX_GRID}")
-        parts = [float(v) for v in a + step * np.arange(n) if v <= b + 0.5 * step]
+        parts = [float(v) for v in a + step * np.arange(n)]
     if len(parts) > MAX_GRID:
         raise DefinitionError(field, f"{len(parts)} values", f"at most {MAX_GRID}")
     bad = [v for v in parts if not lo <= v <= hi]
@@ -151,13 +151,13 @@ def _option(convert, *args):
     return parse
 
 
-def _number(text: str, field: str, gt: float | None, le: float, unit: str) -> float:
-    """A finite number option in its range (``gt`` None: >= 0)."""
+def _number(text: str, field: str, gt: float, le: float, unit: str) -> float:
+    """A finite number option in gt < x <= le (``unit``)."""
     try:
         value = float(text)
     except ValueError:
         raise DefinitionError(field, f"{quote(text)} is not a number", "a number") from None
-    check_number(field, value, unit=unit, gt=gt, ge=None if gt is not None else 0.0, le=le)
+    check_number(field, value, unit=unit, gt=gt, le=le)
     return value
 
 
