@@ -56,7 +56,8 @@ class Section:
 
     shape: Literal["box", "rectangle", "general"] = "box"
     # bounds: twice the widest decks (≈ 60 m) and deepest girders (≈ 15 m, trusses) built; walls and
-    # section constants of a solid 100 m × 30 m block (A = 3000 m², I ≈ 2.5e6 m⁴) at most
+    # section constants of a solid 100 m × 30 m block (A = 3000 m², I ≈ 2.5e6 m⁴) at most; shear
+    # areas up to 1e8 m², as large values idealise a shear-rigid (Euler–Bernoulli) beam
     width: float = spec(4.0, unit="m", gt=0, le=100)
     height: float = spec(2.4, unit="m", gt=0, le=30)
     web_thickness: float = spec(0.4, unit="m", gt=0, le=50)
@@ -65,8 +66,8 @@ class Section:
     Iy: float | None = spec(None, unit="m⁴", gt=0, le=3e6)
     Iz: float | None = spec(None, unit="m⁴", gt=0, le=3e6)
     J: float | None = spec(None, unit="m⁴", gt=0, le=3e6)
-    shear_area_y: float | None = spec(None, unit="m²", gt=0, le=3000)
-    shear_area_z: float | None = spec(None, unit="m²", gt=0, le=3000)
+    shear_area_y: float | None = spec(None, unit="m²", gt=0, le=1e8)
+    shear_area_z: float | None = spec(None, unit="m²", gt=0, le=1e8)
     centroid_height: float | None = spec(None, unit="m", gt=0, le=30)
 
     def __post_init__(self) -> None:

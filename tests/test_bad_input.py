@@ -155,7 +155,7 @@ def test_huge_vehicle_values_in_a_file_name_the_field(tmp_path):
     sc = scenario_from_mapping({"trains": [{"cars": ["car.toml"]}]})
     with pytest.raises(DefinitionError) as exc:
         sc.make_trains(tmp_path)
-    assert exc.value.field == "trains[0].cars[0]: car.toml:vehicle[0].car_body.mass" and "<= 500000 kg" in str(exc.value)
+    assert exc.value.field == "trains[0].cars[0]: car.toml:vehicle[0].car_body.mass" and "<= 1e+10 kg" in str(exc.value)
 
 
 def test_vehicle_file_with_a_table_instead_of_an_array(tmp_path):

@@ -29,12 +29,13 @@ class Body:
     """A rigid body: mass [kg], roll/pitch/yaw inertias about its CoG [kg·m²], CoG height above
     the rail top [m], and drawing size (length, width, height) [m]."""
 
-    # heaviest rail vehicles ≈ 500 t (Schnabel wagons); inertias of 500 t over 100 m; heights and
-    # sizes of a body at most 100 m long and 10 m above the rail
-    mass: float = spec(1000.0, unit="kg", gt=0, le=5e5)
-    Ixx: float = spec(1000.0, unit="kg·m²", gt=0, le=1e9)
-    Iyy: float = spec(1000.0, unit="kg·m²", gt=0, le=1e9)
-    Izz: float = spec(1000.0, unit="kg·m²", gt=0, le=1e9)
+    # masses and inertias up to 1e10 (kg, kg·m²): 2·10⁴ × the heaviest rail vehicles (≈ 500 t), so a
+    # validation model can hold a body practically fixed (e.g. bogies of 1e9 kg); heights and sizes
+    # of a body at most 100 m long and 10 m above the rail
+    mass: float = spec(1000.0, unit="kg", gt=0, le=1e10)
+    Ixx: float = spec(1000.0, unit="kg·m²", gt=0, le=1e10)
+    Iyy: float = spec(1000.0, unit="kg·m²", gt=0, le=1e10)
+    Izz: float = spec(1000.0, unit="kg·m²", gt=0, le=1e10)
     cog_height: float = spec(1.5, unit="m", ge=-10, le=10)
     size: tuple[float, float, float] = spec((3.0, 2.0, 1.0), unit="m", gt=0, le=100)
 
