@@ -30,6 +30,7 @@ from typing import Sequence
 import numpy as np
 
 from bridges.errors import DefinitionError
+from bridges.schema import read_text
 
 from .defects import Defect, rail_contribution
 from .spectra import Spectrum
@@ -414,10 +415,7 @@ class TrackIrregularity:
         y_right_m (any order; '#' lines are comments), values in m, positions strictly increasing.
         Slopes are not stored: :meth:`at` then uses a cubic spline. Errors name the line and column."""
         path = Path(path)
-        try:
-            text = path.read_text("utf-8")
-        except FileNotFoundError:
-            raise DefinitionError(str(path), "file not found") from None
+        text = read_text(path)
         rows = [(n, ln) for n, ln in enumerate(text.splitlines(), 1)
                 if ln.strip() and not ln.lstrip().startswith("#")]
         if not rows:

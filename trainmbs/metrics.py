@@ -119,13 +119,14 @@ def _deck_summary(basis: ModalBasis, names: list[str], dyn: np.ndarray, crawl: n
     sagging moment positive), grouped by unit (``peak_m``, ``peak_Nm``, ``peak_N``, and
     ``peak_static_…``), the DAF of every response and the peak deck acceleration [m/s²]."""
     peak_dyn, peak_stat = signed_peak(dyn), signed_peak(crawl)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        daf = np.abs(peak_dyn) / np.abs(peak_stat)
+    # a response the static train never loads (an idle train off the bridge, a span not yet
+    # reached) has no DAF: null in summary.json, never NaN or inf
+    daf = [abs(float(d)) / abs(float(st)) if st != 0 else None for d, st in zip(peak_dyn, peak_stat)]
     uz = [i for i, n in enumerate(names) if n.endswith(".uz")]
     out: dict[str, Any] = {
         "peak_displacement_m": float(peak_dyn[uz][np.argmax(np.abs(peak_dyn[uz]))]),
         "peak_acceleration_m_s2": float(np.max(np.abs(acc))) if acc.size else 0.0,
-        "daf": {n: float(d) for n, d in zip(names, daf)}}
+        "daf": dict(zip(names, daf))}
     units = [unit_suffix(basis.responses[n].unit) for n in names]
     for key, peaks in (("peak", peak_dyn), ("peak_static", peak_stat)):
         for u in dict.fromkeys(units):
