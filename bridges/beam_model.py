@@ -19,8 +19,8 @@ import scipy.sparse.linalg as spla
 
 from .definition import Bearing, BridgeDefinition
 from .errors import DefinitionError
-from .modal_basis import FFRFInertia, Line, ModalBasis, Response, ffrf_from_mass_points
-from .reduction import craig_bampton, modal_damping, support_fixed_modes
+from .modal_basis import DeckGeometry, FFRFInertia, Line, ModalBasis, Response, ffrf_from_mass_points
+from .reduction import craig_bampton, bearing_supports, modal_damping, support_fixed_modes
 
 _G, _W = np.polynomial.legendre.leggauss(4)
 GAUSS_XI, GAUSS_W = 0.5 * (1.0 + _G), 0.5 * _W
@@ -439,11 +439,8 @@ def build_beam_basis(defn: BridgeDefinition) -> ModalBasis:
     check_mode_count(defn, build_mesh(defn))
     model = BeamModel.assemble(defn)
     info: dict = {"family": "beam", "nodes": int(len(model.mesh.x)), "elements": int(len(model.elements)),
-                  "dofs": int(model.mesh.ndof), "supports": [float(model.mesh.x[n]) for n, _ in model.mesh.supports],
-                  "support_nodes": [int(n) for n, _ in model.mesh.supports],
-                  "spans": list(defn.spans), "width": defn.section.width, "height": defn.section.height,
-                  "z_top": defn.section.z_top, "z_bottom": defn.section.z_bottom,
-                  "mass_per_length": defn.mass_per_length}
+                  "dofs": int(model.mesh.ndof), "mass_per_length": defn.mass_per_length}
+    interface = None
     if defn.modes.method == "craig_bampton":
         interface = np.array([6 * n + c for n, _ in model.mesh.supports for c in range(6)
                               if 6 * n + c in set(model.fixed.tolist())], dtype=int)
@@ -456,6 +453,8 @@ def build_beam_basis(defn: BridgeDefinition) -> ModalBasis:
         fm = support_fixed_modes(model.K, model.M, model.fixed, defn.modes)
         modes, freqs = fm.shapes, fm.frequencies
         n_constraint = 0
+    bearing_lines = [(float(model.mesh.x[n]), range(6 * n, 6 * n + 6)) for n, _ in model.mesh.supports]
+    supports = bearing_supports(bearing_lines, interface, len(freqs), 6)
     points, shapes, lines, rows_dofs, rows_maps, point_elem = _basis_shapes(model, modes)
     responses = _responses(model, modes, points, lines, rows_dofs, rows_maps, point_elem)
     ffrf = _ffrf(model, modes)
@@ -464,5 +463,5 @@ def build_beam_basis(defn: BridgeDefinition) -> ModalBasis:
     m_red = modes.T @ (model.M @ modes)
     k_red = modes.T @ (model.K @ modes)
     return ModalBasis(frequencies=freqs, damping_ratios=zeta, points=points, shapes=shapes, lines=lines,
-                      responses=responses, ffrf=ffrf, m_red=m_red, k_red=k_red, n_constraint=n_constraint,
-                      info=info)
+                      responses=responses, ffrf=ffrf, m_red=m_red, k_red=k_red, supports=supports,
+                      deck=DeckGeometry.of(defn), n_constraint=n_constraint, info=info)

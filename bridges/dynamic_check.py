@@ -144,4 +144,4 @@ def run_sweep(basis: ModalBasis, trains: Iterable[LoadTrain], speeds: np.ndarray
     cutoff = en1991.acceleration_cutoff(float(f[0]), float(f[min(2, len(f) - 1)]))
     return SweepResult(pd.DataFrame(rows), limit, f, cutoff, time.perf_counter() - t0,
                        {tr.name: characteristic_spacing(tr) for tr in trains},
-                       float(min(basis.info.get("spans", [basis.rail_lines()[0].end]))))
+                       min(basis.deck.spans))

@@ -1,20 +1,25 @@
 """The reduced bridge: modes at mesh points, lines along the deck, responses, FFRF inertia terms.
 
 Every FE family (beam spine, solid girder, imported matrices) ends in one :class:`ModalBasis`; the
-Exudyn FFRF body, the modal fast path and the section results all read only this object. Modes are
-mass-normalised (Φᵀ M Φ = I), so the reduced mass matrix is the identity and the reduced stiffness
-diag(ω²).
+Exudyn FFRF body, the modal fast path, the earthquake drives, the recorder and the section results
+all read only this object's typed fields — the bearing lines with their interface coordinates
+(:class:`Support`) and the deck outline (:class:`DeckGeometry`) included, never the free-form
+``info``. Modes are mass-normalised (Φᵀ M Φ = I), so the reduced mass matrix is the identity and the
+reduced stiffness diag(ω²).
 """
 from __future__ import annotations
 
 import io
 import json
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-FORMAT_VERSION = 3
+if TYPE_CHECKING:
+    from .definition import BridgeDefinition
+
+FORMAT_VERSION = 4     # 4: typed supports and deck geometry
 
 
 def lagrange3(xi: np.ndarray) -> np.ndarray:
@@ -139,6 +144,67 @@ class FFRFInertia:
         """Modal participation factors for frame translation Γ = Φᵀ M 1 (3 × n) [kg^½]."""
         return self.mPhitTPsi
 
+    def select(self, modes: np.ndarray) -> "FFRFInertia":
+        """The terms of the modes ``modes`` (indices) only: Ψ columns, and the three columns of
+        each mode in the skew (Ψ̃) blocks."""
+        modes = np.asarray(modes, int)
+        tilde = (3 * modes[:, None] + np.arange(3)).ravel()
+        return FFRFInertia(
+            mass=self.mass, inertia=self.inertia, center_of_mass=self.center_of_mass,
+            mPsiTildePsi=self.mPsiTildePsi[np.ix_(tilde, modes)],
+            mPsiTildePsiTilde=self.mPsiTildePsiTilde[np.ix_(tilde, tilde)],
+            mPhitTPsi=self.mPhitTPsi[:, modes], mPhitTPsiTilde=self.mPhitTPsiTilde[:, tilde],
+            mXRefTildePsi=self.mXRefTildePsi[:, modes], mXRefTildePsiTilde=self.mXRefTildePsiTilde[:, tilde])
+
+
+#: direction codes of interface coordinates: translations x, y, z, rotations about x, y, z
+DIRECTIONS = ("x", "y", "z", "rx", "ry", "rz")
+
+
+@dataclass(frozen=True)
+class Support:
+    """One bearing line of the bridge as the consumers see it (earthquake drives, recorder).
+
+    ``x`` [m] along the bridge. For a Craig–Bampton basis ``coordinates`` are the modal coordinates
+    of its constraint modes (each a unit motion of one rigidly held DOF of the line, interior
+    statically condensed) and ``directions`` the direction of each (0/1/2 = x/y/z translation,
+    3/4/5 = rotation about x/y/z, see :data:`DIRECTIONS`); a support-fixed basis has none.
+    """
+
+    x: float
+    coordinates: tuple[int, ...] = ()
+    directions: tuple[int, ...] = ()
+
+    def __post_init__(self) -> None:
+        if len(self.coordinates) != len(self.directions):
+            raise ValueError(f"support at x = {self.x:g} m: {len(self.coordinates)} coordinates but "
+                             f"{len(self.directions)} directions")
+        if any(not 0 <= d < len(DIRECTIONS) for d in self.directions):
+            raise ValueError(f"support at x = {self.x:g} m: directions must be 0 … 5, got {self.directions}")
+
+
+@dataclass(frozen=True)
+class DeckGeometry:
+    """The deck outline the recorder draws and the span bookkeeping (EN 1991-2 limits, damping):
+    span lengths [m], deck width [m], deck top and soffit z [m] in the bridge frame (centroid axis
+    at z = 0)."""
+
+    spans: tuple[float, ...]
+    width: float
+    z_top: float
+    z_bottom: float
+
+    @property
+    def length(self) -> float:
+        """Total length of the bridge [m]."""
+        return float(sum(self.spans))
+
+    @classmethod
+    def of(cls, defn: "BridgeDefinition") -> "DeckGeometry":
+        """The deck outline of a bridge definition (its spans and section)."""
+        s = defn.section
+        return cls(tuple(float(x) for x in defn.spans), float(s.width), float(s.z_top), float(s.z_bottom))
+
 
 @dataclass(frozen=True)
 class ModalBasis:
@@ -147,9 +213,12 @@ class ModalBasis:
     frequencies [Hz] and damping ratios [-] of the eigenmodes, ``points`` (P × 3) mesh points in
     the bridge frame [m], ``shapes`` (3P × n) modes at the points (XYZXYZ rows) [m/√kg], named
     ``lines`` and ``responses``, FFRF inertia terms, reduced mass and stiffness ``m_red``/``k_red``
-    (I and diag(ω²) for support-fixed modes), the number ``n_constraint`` of trailing Craig–Bampton
-    constraint modes (not mass-normalised, undamped), the key that identifies the definition, and
-    free-form ``info`` (model family, element counts, support positions, build time).
+    (I and diag(ω²) for support-fixed modes), the bearing lines ``supports`` (in bearing order: two
+    per span of a chain, one per support of a continuous girder) with the interface coordinates of
+    a Craig–Bampton basis, the ``deck`` outline, the number ``n_constraint`` of trailing
+    Craig–Bampton constraint modes (not mass-normalised, undamped), the key that identifies the
+    definition, and free-form ``info`` for people (model family, element counts, build time) that
+    no consumer reads.
     """
 
     frequencies: np.ndarray
@@ -161,9 +230,23 @@ class ModalBasis:
     ffrf: FFRFInertia
     m_red: np.ndarray
     k_red: np.ndarray
+    supports: tuple[Support, ...]
+    deck: DeckGeometry
     n_constraint: int = 0
     key: str = ""
     info: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        """Check the hand-off: the supports' interface coordinates are exactly the trailing
+        ``n_constraint`` modal coordinates, each once (a family that fills them wrongly fails
+        here, at build time, not in a consumer)."""
+        if not self.supports:
+            raise ValueError("a modal basis needs its bearing lines (supports)")
+        coords = sorted(c for s in self.supports for c in s.coordinates)
+        expected = list(range(self.n_modes - self.n_constraint, self.n_modes))
+        if coords != expected:
+            raise ValueError(f"the supports' interface coordinates {coords} are not the {self.n_constraint} "
+                             f"constraint modes {expected[:1]}…{expected[-1:]}")
 
     @property
     def n_modes(self) -> int:
@@ -182,6 +265,26 @@ class ModalBasis:
         n = len(self.frequencies)
         d[:n, :n] = np.diag(2.0 * self.damping_ratios * self.omega)
         return d
+
+    @property
+    def n_eigen(self) -> int:
+        """Number of eigenmodes (fixed-interface normal modes of a Craig–Bampton basis)."""
+        return self.n_modes - self.n_constraint
+
+    def fixed_interface(self) -> "ModalBasis":
+        """The basis with its supports at rest: the eigenmodes only (for a Craig–Bampton basis its
+        fixed-interface normal modes, which are the support-fixed modes; the constraint
+        coordinates are zero when no support moves). Returns ``self`` for a support-fixed basis."""
+        if not self.n_constraint:
+            return self
+        keep = np.arange(self.n_eigen)
+        responses = {n: Response(r.name, r.kind, r.x, r.unit, r.modal[keep], r.static)
+                     for n, r in self.responses.items()}
+        return ModalBasis(frequencies=self.frequencies, damping_ratios=self.damping_ratios, points=self.points,
+                          shapes=self.shapes[:, keep], lines=self.lines, responses=responses,
+                          ffrf=self.ffrf.select(keep), m_red=self.m_red[np.ix_(keep, keep)],
+                          k_red=self.k_red[np.ix_(keep, keep)], supports=tuple(Support(s.x) for s in self.supports),
+                          deck=self.deck, n_constraint=0, key=self.key, info=self.info)
 
     def rail_lines(self) -> list[Line]:
         """Rail lines in order (track 0 left, track 0 right, track 1 left, ...)."""
@@ -223,6 +326,10 @@ class ModalBasis:
         }
         meta: dict[str, Any] = {"version": FORMAT_VERSION, "key": self.key, "info": self.info,
                                 "n_constraint": self.n_constraint,
+                                "supports": [{"x": sp.x, "coordinates": list(sp.coordinates),
+                                              "directions": list(sp.directions)} for sp in self.supports],
+                                "deck": {"spans": list(self.deck.spans), "width": self.deck.width,
+                                         "z_top": self.deck.z_top, "z_bottom": self.deck.z_bottom},
                                 "lines": {}, "responses": {}}
         for name, ln in self.lines.items():
             meta["lines"][name] = {"y": ln.y, "z": ln.z}
@@ -259,7 +366,11 @@ class ModalBasis:
             "mPhitTPsiTilde", "mXRefTildePsi", "mXRefTildePsiTilde")})
         return cls(frequencies=z["frequencies"], damping_ratios=z["damping_ratios"], points=z["points"],
                    shapes=z["shapes"], lines=lines, responses=responses, ffrf=ff, m_red=z["m_red"],
-                   k_red=z["k_red"], n_constraint=meta["n_constraint"], key=meta["key"], info=meta["info"])
+                   k_red=z["k_red"], n_constraint=meta["n_constraint"], key=meta["key"], info=meta["info"],
+                   supports=tuple(Support(float(sp["x"]), tuple(sp["coordinates"]), tuple(sp["directions"]))
+                                  for sp in meta["supports"]),
+                   deck=DeckGeometry(tuple(meta["deck"]["spans"]), meta["deck"]["width"], meta["deck"]["z_top"],
+                                     meta["deck"]["z_bottom"]))
 
 
 def skew_rows(v: np.ndarray) -> np.ndarray:

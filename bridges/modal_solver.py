@@ -42,9 +42,10 @@ def integrate_modes(basis: ModalBasis, forces: np.ndarray, dt: float) -> tuple[n
 
 
 def solve_modal(basis: ModalBasis, case: MovingLoadCase, keep_histories: bool = True) -> MovingLoadResult:
-    """Moving-load response by modal superposition on the support-fixed modes of ``basis``."""
-    if basis.n_constraint:
-        raise ValueError("the modal fast path needs support-fixed modes (modes.method = 'fixed')")
+    """Moving-load response by modal superposition on the support-fixed modes of ``basis`` (of a
+    Craig–Bampton basis its fixed-interface modes: the supports are at rest, so its constraint
+    coordinates stay zero and are returned as zeros)."""
+    full, basis = basis, basis.fixed_interface()
     t = case.times(basis)
     dt = float(t[1] - t[0])
     forces = train_modal_forces(basis, case, t)
@@ -54,5 +55,7 @@ def solve_modal(basis: ModalBasis, case: MovingLoadCase, keep_histories: bool = 
     dyn = response_histories(basis, names, q, forces, static)
     acc_shapes = deck_accel_points(basis)
     acc = qdd @ acc_shapes.T
-    return MovingLoadResult.from_histories(basis, case, t, names, dyn, static, acc, q if keep_histories else None,
+    pad = ((0, 0), (0, full.n_constraint))
+    q, qdd = np.pad(q, pad), np.pad(qdd, pad)
+    return MovingLoadResult.from_histories(full, case, t, names, dyn, static, acc, q if keep_histories else None,
                                            keep_histories, solver="modal", qdd=qdd)

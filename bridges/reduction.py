@@ -7,6 +7,7 @@ damping ratios.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 import scipy.linalg as sla
@@ -16,6 +17,7 @@ import scipy.sparse.linalg as spla
 from . import en1991
 from .definition import Damping, ModeSelection
 from .errors import DefinitionError
+from .modal_basis import Support
 
 
 @dataclass(frozen=True)
@@ -116,6 +118,28 @@ def craig_bampton(k: sp.spmatrix, m: sp.spmatrix, interface: np.ndarray, fixed: 
     psi[interior] = -lu.solve(kib.toarray())
     fixed_modes = support_fixed_modes(k, m, held, selection)
     return fixed_modes, psi
+
+
+def bearing_supports(lines: Sequence[tuple[float, Sequence[int]]], interface: np.ndarray | None, first: int,
+                       dofs_per_node: int) -> tuple[Support, ...]:
+    """The bearing lines as :class:`Support` objects: ``lines`` gives (x [m], DOFs held on the
+    line) per bearing in order; ``interface`` the DOF of each Craig–Bampton constraint mode (modal
+    coordinate ``first`` + i), or None for support-fixed modes. The direction of a coordinate is its
+    DOF's component (DOF mod ``dofs_per_node``: x, y, z translations, then rotations). An interface
+    DOF on no line is an error: its coordinate could never be prescribed."""
+    interface = np.zeros(0, int) if interface is None else np.asarray(interface, int)
+    owner = {}
+    for k, (_, dofs) in enumerate(lines):
+        for d in dofs:
+            owner.setdefault(int(d), k)
+    coords: list[list[int]] = [[] for _ in lines]
+    dirs: list[list[int]] = [[] for _ in lines]
+    for i, dof in enumerate(interface.tolist()):
+        if dof not in owner:
+            raise DefinitionError("interface_dofs", f"DOF {dof} lies on no bearing line", "DOFs of the supports")
+        coords[owner[dof]].append(first + i)
+        dirs[owner[dof]].append(dof % dofs_per_node)
+    return tuple(Support(float(x), tuple(c), tuple(d)) for (x, _), c, d in zip(lines, coords, dirs))
 
 
 def modal_damping(damping: Damping, frequencies: np.ndarray, shortest_span: float) -> np.ndarray:

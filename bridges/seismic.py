@@ -81,28 +81,26 @@ def modal_seismic_response(basis: ModalBasis, motion: GroundMotion, dt: float | 
 
 
 def interface_supports(basis: ModalBasis) -> list[tuple[int, int, int]]:
-    """For a Craig–Bampton basis: (modal coordinate index, support index, direction 0/1/2 = x/y/z,
-    or 3 = torsion) of every constraint mode, from the interface DOFs of the beam model."""
+    """For a Craig–Bampton basis: (modal coordinate index, support index, direction 0/1/2 = x/y/z
+    translation, 3–5 = rotation) of every constraint mode, from the basis's typed supports (the
+    same for every FE family)."""
     if not basis.n_constraint:
         raise ValueError("multi-support excitation needs a Craig–Bampton basis (modes.method = 'craig_bampton')")
-    dofs = basis.info["craig_bampton_interface_dofs"]
-    nodes = basis.info["support_nodes"]
-    n0 = basis.n_modes - basis.n_constraint
-    out = []
-    for i, dof in enumerate(dofs):
-        node, comp = divmod(int(dof), 6)
-        out.append((n0 + i, nodes.index(node), comp))
-    return out
+    return [(coord, k, comp) for k, sup in enumerate(basis.supports)
+            for coord, comp in zip(sup.coordinates, sup.directions)]
 
 
 def drive_supports(mbs: exu.MainSystem, body: BridgeBody, basis: ModalBasis, drives: list[GroundDrive],
                    frame: GroundDrive | None = None) -> None:
     """Multi-support excitation with a Craig–Bampton basis: each support i follows ``drives[i]``
-    (its own record, or the same record delayed: wave passage). The frame follows ``frame`` (default
-    the first support) and every constraint-mode coordinate is prescribed as the support's
-    translation relative to the frame (torsion coordinates held at zero)."""
+    (its own record, or the same record delayed: wave passage; one per ``basis.supports``). The
+    frame follows ``frame`` (default the first support) and every constraint-mode coordinate is
+    prescribed as the support's translation relative to the frame (rotation coordinates held at
+    zero)."""
     import exudyn.itemInterface as eii
 
+    if len(drives) != len(basis.supports):
+        raise ValueError(f"{len(drives)} support drives for {len(basis.supports)} bearing lines")
     frame = frame or drives[0]
     drive_frame(mbs, body, frame)
     n_ground = mbs.AddNode(eii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
@@ -136,6 +134,5 @@ def hold_supports(mbs: exu.MainSystem, body: BridgeBody, basis: ModalBasis,
                   drives: list[GroundDrive] | None = None, frame: GroundDrive | None = None) -> None:
     """Prescribe the Craig–Bampton constraint coordinates (supports at rest, or following
     ``drives``): without this the interface modes of a CB basis would leave the deck unsupported."""
-    n = len(basis.info.get("support_nodes", [])) or 1
-    drives = drives or still_drive(n)
+    drives = drives or still_drive(len(basis.supports))
     drive_supports(mbs, body, basis, drives, frame)

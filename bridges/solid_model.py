@@ -65,7 +65,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import scipy.sparse as sp
@@ -73,8 +73,8 @@ import scipy.sparse.linalg as spla
 
 from .definition import Bearing, BridgeDefinition, Damping, ModeSelection
 from .errors import DefinitionError
-from .modal_basis import Line, ModalBasis, Response, ffrf_from_mass_matrix, lagrange3
-from .reduction import craig_bampton, modal_damping, support_fixed_modes
+from .modal_basis import DeckGeometry, Line, ModalBasis, Response, ffrf_from_mass_matrix, lagrange3
+from .reduction import craig_bampton, bearing_supports, modal_damping, support_fixed_modes
 
 INTORDER = 5          # Gauss order for assembly (3 points per direction), see module docstring
 PENALTY = 1e4         # penalty factor for a rigid component of an otherwise elastic bearing
@@ -390,7 +390,8 @@ def import_fe_matrices(positions: np.ndarray, mass: Any, stiffness: Any, fixed_d
                        point_map: Any = None, responses: Mapping[str, Mapping[str, Any]] | None = None,
                        modes: ModeSelection | None = None, damping: Damping | None = None,
                        shortest_span: float | None = None, interface_dofs: Any = None,
-                       info: dict | None = None) -> ModalBasis:
+                       info: dict | None = None, supports: Sequence[tuple[float, Any]] | None = None,
+                       deck: DeckGeometry | None = None) -> ModalBasis:
     """A ModalBasis from FE matrices on XYZ nodal DOFs (e.g. from :func:`read_abaqus`).
 
     positions (N × 3) [m]; ``mass``, ``stiffness`` (3N × 3N, sparse or dense, bearing springs
@@ -404,6 +405,10 @@ def import_fe_matrices(positions: np.ndarray, mass: Any, stiffness: Any, fixed_d
     −1 on a support's constrained DOFs give its reaction). ``modes``: which modes (default 20);
     ``method = "craig_bampton"`` adds constraint modes for ``interface_dofs`` (default: all fixed
     DOFs). ``damping`` (default 1 % modal) with ``shortest_span`` [m] for EN 1991-2.
+    ``supports``: the bearing lines in order as (x [m], DOFs held on the line); default: the fixed
+    DOFs grouped by their node's x (one bearing line per cross-section). ``deck``: the deck outline;
+    default: spans between the distinct support positions, width from the deck.left/right lines,
+    deck top from deck.centre and soffit from soffit.centre (else the points' extent).
     """
     t0 = time.perf_counter()
     fem = fem_interface(positions, mass, stiffness)
@@ -447,6 +452,7 @@ def import_fe_matrices(positions: np.ndarray, mass: Any, stiffness: Any, fixed_d
     # --- modes
     n_constraint = 0
     extra: dict[str, Any] = {}
+    interface = None
     if modes.method == "craig_bampton":
         interface = fixed if interface_dofs is None else np.unique(np.asarray(interface_dofs, int))
         held = np.setdiff1d(fixed, interface)
@@ -481,6 +487,9 @@ def import_fe_matrices(positions: np.ndarray, mass: Any, stiffness: Any, fixed_d
             out[name] = Response(name, str(r.get("kind", "")), float(r.get("x", 0.0)), str(r.get("unit", "")),
                                  a @ phi, static)
 
+    bearing_lines = _bearing_lines(xyz, fixed) if supports is None else supports
+    typed_supports = bearing_supports(bearing_lines, interface, len(freqs), 3)
+    deck = deck or _deck_from_lines(line_objs, pts, [x for x, _ in bearing_lines])
     ffrf = ffrf_from_mass_matrix(xyz.reshape(-1), m_mat, phi)
     zeta = modal_damping(damping, freqs, shortest_span if shortest_span else float(np.ptp(xyz[:, 0])))
     m_red = phi.T @ (m_mat @ phi)
@@ -490,8 +499,37 @@ def import_fe_matrices(positions: np.ndarray, mass: Any, stiffness: Any, fixed_d
     full_info.update(extra)
     full_info["import_seconds"] = time.perf_counter() - t0
     return ModalBasis(frequencies=freqs, damping_ratios=zeta, points=pts, shapes=shapes, lines=line_objs,
-                      responses=out, ffrf=ffrf, m_red=m_red, k_red=k_red, n_constraint=n_constraint,
-                      info=full_info)
+                      responses=out, ffrf=ffrf, m_red=m_red, k_red=k_red, supports=typed_supports, deck=deck,
+                      n_constraint=n_constraint, info=full_info)
+
+
+def _bearing_lines(xyz: np.ndarray, fixed: np.ndarray) -> list[tuple[float, np.ndarray]]:
+    """Fixed DOFs grouped by the x of their node (one bearing line per cross-section) [m]."""
+    if not len(fixed):
+        raise DefinitionError("fixed_dofs", "an imported model without fixed DOFs has no bearing lines",
+                              "the DOFs held at the supports")
+    x = xyz[fixed // 3, 0]
+    tol = 1e-6 * max(1.0, float(np.ptp(xyz[:, 0])))
+    order = np.argsort(x, kind="stable")
+    groups: list[list[int]] = []
+    last = -np.inf
+    for i in order:
+        if x[i] - last > tol:
+            groups.append([])
+        groups[-1].append(int(fixed[i]))
+        last = x[i]
+    return [(float(np.mean(xyz[np.array(g) // 3, 0])), np.array(g)) for g in groups]
+
+
+def _deck_from_lines(lines: Mapping[str, Line], pts: np.ndarray, support_x: list[float]) -> DeckGeometry:
+    """Deck outline of an imported model from its lines and support positions [m]."""
+    xs = np.unique(np.round(support_x, 9))
+    spans = tuple(float(d) for d in np.diff(xs)) if len(xs) > 1 else (float(np.ptp(pts[:, 0])),)
+    width = (lines["deck.left"].y - lines["deck.right"].y if "deck.left" in lines and "deck.right" in lines
+             else float(np.ptp(pts[:, 1])))
+    z_top = lines["deck.centre"].z if "deck.centre" in lines else float(pts[:, 2].max())
+    z_bottom = lines["soffit.centre"].z if "soffit.centre" in lines else float(pts[:, 2].min())
+    return DeckGeometry(spans, float(width), float(z_top), float(z_bottom))
 
 
 # ------------------------------------------------------------------------------------------------
@@ -569,11 +607,12 @@ def _supports(defn: BridgeDefinition, pieces: list[Piece], fix_top: bool
         g = p.node0
         kx, ky, kz, kt = bearing.stiffness()
         zfix: list[int] = []
+        held: list[int] = []
         rows, cols, vals = [], [], []
         for comp, k in ((0, kx), (1, ky)):
             dofs = 3 * (g + centre) + comp
             if math.isinf(k):
-                fixed.extend(dofs.tolist())
+                held.extend(dofs.tolist())
             elif k > 0:
                 rows += dofs.tolist()
                 cols += dofs.tolist()
@@ -593,11 +632,13 @@ def _supports(defn: BridgeDefinition, pieces: list[Piece], fix_top: bool
             rows += np.repeat(zdofs, len(zdofs)).tolist()
             cols += np.tile(zdofs, len(zdofs)).tolist()
             vals += ks.ravel().tolist()
-        fixed.extend(zfix)
+        held.extend(zfix)
+        fixed.extend(held)
         kb = sp.coo_matrix((vals, (rows, cols)), shape=(ndof, ndof)).tocsr() if vals else None
         if kb is not None:
             spring_parts.append(kb)
         out.append({"x": float(x), "piece": p, "bearing": bearing, "zfix": np.array(zfix, int),
+                    "held": np.array(held, int),
                     "zdofs": zdofs, "springs": kb, "soffit_nodes": g + soffit, "top_nodes": g + top})
     ks_total = sp.csr_matrix((ndof, ndof))
     for kb in spring_parts:
@@ -796,12 +837,9 @@ def build_solid_basis(defn: BridgeDefinition, section_element_size: float | None
                               f"{n_free} free DOFs", f"<= {n_free - 1}, or a finer mesh")
     points, pmap, lines = _points_and_lines(model)
     responses = _responses(model)
-    s = defn.section
     info = {"family": "solid", "element": "Hex20 (skfem ElementHexS2, intorder 5)",
             "nodes": int(sum(len(p.positions) for p in model.pieces)),
             "elements": int(sum(p.mesh.t.shape[1] for p in model.pieces)), "dofs": int(model.ndof),
-            "supports": [sup["x"] for sup in model.supports], "spans": list(defn.spans),
-            "width": s.width, "height": s.height, "z_top": s.z_top, "z_bottom": s.z_bottom,
             "mass_per_length": defn.mass_per_length,
             "section_element_size": model.section_element_size,
             "fix_deck_top_ends": model.fix_deck_top_ends, "diaphragm": model.diaphragm,
@@ -812,6 +850,8 @@ def build_solid_basis(defn: BridgeDefinition, section_element_size: float | None
     info["mesh_mass"] = float(ones @ (model.M @ ones))
     basis = import_fe_matrices(model.positions, model.M, model.K, model.fixed, lines, points=points,
                                point_map=pmap, responses=responses, modes=defn.modes, damping=defn.damping,
-                               shortest_span=min(defn.spans), info=info)
+                               shortest_span=min(defn.spans), info=info,
+                               supports=[(sup["x"], sup["held"]) for sup in model.supports],
+                               deck=DeckGeometry.of(defn))
     basis.info["build_seconds"] = time.perf_counter() - t0
     return basis

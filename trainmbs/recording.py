@@ -46,16 +46,16 @@ def build_scene(model: Model) -> tuple[Scene, np.ndarray | None]:
     bridge, shapes = None, None
     basis = model.basis
     if basis is not None:
-        length = float(sum(basis.info.get("spans", [basis.rail_lines()[0].end])))
+        deck = basis.deck
+        length = deck.length
         x = np.linspace(0.0, length, int(np.ceil(length / DECK_STATION)) + 1)
         shapes = basis.deck_point_shapes(x)
-        piers = tuple((float(xs), 8.0) for xs in sorted(set(basis.info.get("supports", []))))
+        piers = tuple((float(xs), 8.0) for xs in sorted({s.x for s in basis.supports}))
         rails = tuple((ln.y, ln.z) for ln in basis.rail_lines())
         trains_x = [c.s0 for c in model.contacts] or [0.0]
         approach = (min(min(trains_x) - 30.0, -30.0), max(max(trains_x) + 30.0, length + 30.0))
-        bridge = BridgeGeometry(x=x, width=float(basis.info.get("width", 4.0)), z_top=float(basis.info.get("z_top", 1.0)),
-                                z_bottom=float(basis.info.get("z_bottom", -1.0)), piers=piers, rails=rails,
-                                approach=approach)
+        bridge = BridgeGeometry(x=x, width=deck.width, z_top=deck.z_top, z_bottom=deck.z_bottom, piers=piers,
+                                rails=rails, approach=approach)
         series["deck/uz_mm"] = [n for n in basis.responses if n.endswith(".uz")]
         series["deck/az_m_s2"] = [n.replace(".uz", ".az") for n in basis.responses if n.endswith(".uz")]
     return Scene(bodies=tuple(bodies), bridge=bridge, series=series), shapes

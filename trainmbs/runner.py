@@ -175,7 +175,7 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
     drive = sc.earthquake.drive(trains, sc.solver.step, base)
     basis, t_build = modal_basis(sc)
     t0 = time.perf_counter()
-    supports = sc.earthquake.support_drives(drive, list(basis.info.get("supports", [])), sc.solver.step, base)
+    supports = sc.earthquake.support_drives(drive, [s.x for s in basis.supports], sc.solver.step, base)
     model = build_model(trains, basis, irregularity=IrregularityHook(profiles) if profiles else None,
                         tread=sc.run.tread, spin=sc.run.spin, lateral=sc.run.lateral, ground_motion=drive,
                         support_drives=supports)
