@@ -17,6 +17,7 @@ from typing import Literal
 
 import numpy as np
 
+from bridges.build import elastic_support_components
 from bridges.definition import BridgeDefinition
 from bridges.errors import DefinitionError
 from bridges.load_trains import LoadTrain, load_train
@@ -190,12 +191,32 @@ class Scenario:
         if self.earthquake.support_files and self.bridge.modes.method != "craig_bampton":
             raise DefinitionError("earthquake.support_files", "records per support need the supports as interfaces",
                                   "bridge.modes.method = 'craig_bampton'")
+        self._check_multi_support()
         n_tracks = len(self.bridge.tracks)
         checks = [("moving_load.track", self.moving_load.track), ("sweep.track", self.sweep.track)]
         checks += [(f"trains[{i}].track", t.track) for i, t in enumerate(self.trains)]
         for field_name, track in checks:
             if track >= n_tracks:
                 raise DefinitionError(field_name, f"track {track} does not exist", f"0 … {n_tracks - 1}")
+
+    def _check_multi_support(self) -> None:
+        """Multi-support input (wave passage or a record per bearing line) moves each bearing line
+        through its rigid Craig–Bampton interface: one record per line, and no elastic bearing
+        (its spring would stay tied to the first support's motion)."""
+        eq = self.earthquake
+        which = "earthquake.support_files" if eq.support_files else "earthquake.wave_speed"
+        if not (eq.support_files or eq.wave_speed > 0):
+            return
+        n_lines = len(self.bridge.bearing_list())
+        if eq.support_files and len(eq.support_files) != n_lines:
+            raise DefinitionError(which, f"{len(eq.support_files)} records", f"one per bearing line: {n_lines}")
+        elastic = elastic_support_components(self.bridge)
+        if elastic:
+            i, name = elastic[0]
+            raise DefinitionError(which, f"multi-support input moves only rigidly held bearings; "
+                                  f"bridge.bearings[{i}].{name} is a spring",
+                                  "bearings rigid (inf) or free (0) in x, y, z (solid model: z with a rigid "
+                                  "k_torsion), or a uniform earthquake")
 
     def make_trains(self, base: Path | None = None) -> list[Train]:
         """The ``[[trains]]`` as :class:`trainmbs.consist.Train` objects (vehicles loaded and
