@@ -444,17 +444,18 @@ def build_beam_basis(defn: BridgeDefinition) -> ModalBasis:
     if defn.modes.method == "craig_bampton":
         interface = np.array([6 * n + c for n, _ in model.mesh.supports for c in range(6)
                               if 6 * n + c in set(model.fixed.tolist())], dtype=int)
-        fixed_modes, constraint = craig_bampton(model.K, model.M, interface, np.array([], int), defn.modes)
-        modes = np.hstack([fixed_modes.shapes, constraint])
-        freqs = fixed_modes.frequencies
-        n_constraint = int(constraint.shape[1])
-        info["craig_bampton_interface_dofs"] = interface.tolist()
+        fm, constraint = craig_bampton(model.K, model.M, interface, np.array([], int), defn.modes)
     else:
         fm = support_fixed_modes(model.K, model.M, model.fixed, defn.modes)
-        modes, freqs = fm.shapes, fm.frequencies
-        n_constraint = 0
+        constraint = np.zeros((model.mesh.ndof, 0))
+    freqs = fm.frequencies
     bearing_lines = [(float(model.mesh.x[n]), range(6 * n, 6 * n + 6)) for n, _ in model.mesh.supports]
-    supports = bearing_supports(bearing_lines, interface, len(freqs), 6)
+    supports, grouping = bearing_supports(bearing_lines, interface, len(freqs), 6)
+    constraint = constraint @ grouping          # one DOF per support and direction: a permutation at most
+    if interface is not None:
+        info["craig_bampton_interface_dofs"] = interface[grouping.argmax(axis=0)].tolist()   # per coordinate
+    modes = np.hstack([fm.shapes, constraint])
+    n_constraint = int(constraint.shape[1])
     points, shapes, lines, rows_dofs, rows_maps, point_elem = _basis_shapes(model, modes)
     responses = _responses(model, modes, points, lines, rows_dofs, rows_maps, point_elem)
     ffrf = _ffrf(model, modes)

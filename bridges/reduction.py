@@ -121,25 +121,35 @@ def craig_bampton(k: sp.spmatrix, m: sp.spmatrix, interface: np.ndarray, fixed: 
 
 
 def bearing_supports(lines: Sequence[tuple[float, Sequence[int]]], interface: np.ndarray | None, first: int,
-                       dofs_per_node: int) -> tuple[Support, ...]:
-    """The bearing lines as :class:`Support` objects: ``lines`` gives (x [m], DOFs held on the
-    line) per bearing in order; ``interface`` the DOF of each Craig–Bampton constraint mode (modal
-    coordinate ``first`` + i), or None for support-fixed modes. The direction of a coordinate is its
-    DOF's component (DOF mod ``dofs_per_node``: x, y, z translations, then rotations). An interface
-    DOF on no line is an error: its coordinate could never be prescribed."""
+                     dofs_per_node: int) -> tuple[tuple[Support, ...], np.ndarray]:
+    """The bearing lines as :class:`Support` objects and the grouping of the interface DOFs into
+    rigid bearing-line interfaces.
+
+    ``lines`` gives (x [m], DOFs held on the line) per bearing in order; ``interface`` the
+    Craig–Bampton interface DOFs (None for support-fixed modes). The held DOFs of one line in one
+    direction (DOF mod ``dofs_per_node``: x, y, z translations, then rotations) form one interface
+    that moves as a whole (RBE2-like: a bearing line follows its ground as a rigid body, which is
+    all the earthquake drives prescribe); its coordinate is ``first`` + its index. Returns the
+    supports and G (n_interface × n_groups, 0/1) so that the grouped constraint modes are Ψ G. An
+    interface DOF on no line is an error: its coordinate could never be prescribed."""
     interface = np.zeros(0, int) if interface is None else np.asarray(interface, int)
-    owner = {}
+    owner: dict[int, int] = {}
     for k, (_, dofs) in enumerate(lines):
         for d in dofs:
             owner.setdefault(int(d), k)
-    coords: list[list[int]] = [[] for _ in lines]
-    dirs: list[list[int]] = [[] for _ in lines]
+    members: dict[tuple[int, int], list[int]] = {}
     for i, dof in enumerate(interface.tolist()):
         if dof not in owner:
             raise DefinitionError("interface_dofs", f"DOF {dof} lies on no bearing line", "DOFs of the supports")
-        coords[owner[dof]].append(first + i)
-        dirs[owner[dof]].append(dof % dofs_per_node)
-    return tuple(Support(float(x), tuple(c), tuple(d)) for (x, _), c, d in zip(lines, coords, dirs))
+        members.setdefault((owner[dof], dof % dofs_per_node), []).append(i)
+    keys = sorted(members)
+    grouping = np.zeros((len(interface), len(keys)))
+    for g, key in enumerate(keys):
+        grouping[members[key], g] = 1.0
+    supports = tuple(Support(float(x), tuple(first + g for g, key in enumerate(keys) if key[0] == k),
+                             tuple(key[1] for key in keys if key[0] == k))
+                     for k, (x, _) in enumerate(lines))
+    return supports, grouping
 
 
 def modal_damping(damping: Damping, frequencies: np.ndarray, shortest_span: float) -> np.ndarray:

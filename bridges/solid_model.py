@@ -404,7 +404,8 @@ def import_fe_matrices(positions: np.ndarray, mass: Any, stiffness: Any, fixed_d
     "a", "b"} with response = a·u + b·f (u displacements, f applied loads; e.g. a = K rows and b =
     −1 on a support's constrained DOFs give its reaction). ``modes``: which modes (default 20);
     ``method = "craig_bampton"`` adds constraint modes for ``interface_dofs`` (default: all fixed
-    DOFs). ``damping`` (default 1 % modal) with ``shortest_span`` [m] for EN 1991-2.
+    DOFs), one per bearing line and direction (the line's interface DOFs in that direction move
+    together, RBE2-like: see :func:`bridges.reduction.bearing_supports`). ``damping`` (default 1 % modal) with ``shortest_span`` [m] for EN 1991-2.
     ``supports``: the bearing lines in order as (x [m], DOFs held on the line); default: the fixed
     DOFs grouped by their node's x (one bearing line per cross-section). ``deck``: the deck outline;
     default: spans between the distinct support positions, width from the deck.left/right lines,
@@ -450,20 +451,22 @@ def import_fe_matrices(positions: np.ndarray, mass: Any, stiffness: Any, fixed_d
         line_objs[name] = Line(name, s, x0, x1, float(np.mean(pts[ids, 1])), float(np.mean(pts[ids, 2])))
 
     # --- modes
-    n_constraint = 0
     extra: dict[str, Any] = {}
     interface = None
     if modes.method == "craig_bampton":
         interface = fixed if interface_dofs is None else np.unique(np.asarray(interface_dofs, int))
         held = np.setdiff1d(fixed, interface)
         fm, constraint = craig_bampton(k_mat, m_mat, interface, held, modes)
-        phi = np.hstack([fm.shapes, constraint])
-        n_constraint = int(constraint.shape[1])
         extra["craig_bampton_interface_dofs"] = interface.tolist()
     else:
         fm = support_fixed_modes(k_mat, m_mat, fixed, modes)
-        phi = fm.shapes
+        constraint = np.zeros((ndof, 0))
     freqs = fm.frequencies
+    bearing_lines = _bearing_lines(xyz, fixed) if supports is None else supports
+    typed_supports, grouping = bearing_supports(bearing_lines, interface, len(freqs), 3)
+    constraint = constraint @ grouping       # one rigid interface per bearing line and direction
+    phi = np.hstack([fm.shapes, constraint])
+    n_constraint = int(constraint.shape[1])
     fem.modeBasis = {"matrix": phi, "type": "HCBmodes" if n_constraint else "NormalModes"}
     fem.eigenValues = (2 * np.pi * freqs) ** 2
     shapes = np.asarray(pmap @ phi)
@@ -487,8 +490,6 @@ def import_fe_matrices(positions: np.ndarray, mass: Any, stiffness: Any, fixed_d
             out[name] = Response(name, str(r.get("kind", "")), float(r.get("x", 0.0)), str(r.get("unit", "")),
                                  a @ phi, static)
 
-    bearing_lines = _bearing_lines(xyz, fixed) if supports is None else supports
-    typed_supports = bearing_supports(bearing_lines, interface, len(freqs), 3)
     deck = deck or _deck_from_lines(line_objs, pts, [x for x, _ in bearing_lines])
     ffrf = ffrf_from_mass_matrix(xyz.reshape(-1), m_mat, phi)
     zeta = modal_damping(damping, freqs, shortest_span if shortest_span else float(np.ptp(xyz[:, 0])))

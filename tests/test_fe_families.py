@@ -116,7 +116,7 @@ def test_moving_loads_on_both_paths(bases, family, method):
     deflection (measured ≤ 0.01 %; h = T_min/100 with trapezoidal integration), and a CB basis
     gives the support-fixed basis's modal result to 1e-6."""
     b = bases(family, method)
-    case = MovingLoadCase(np.array([0.0]), np.array([100e3]), 20.0, tail=0.2)
+    case = MovingLoadCase((0.0,), (100e3,), 20.0, tail=0.2)
     ex, mo = solve_exudyn(b, case), solve_modal(b, case)
     k = ex.names.index("span0.mid.uz")
     assert ex.peak_dynamic[k] == pytest.approx(mo.peak_dynamic[k], rel=5e-3)

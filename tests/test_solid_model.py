@@ -176,4 +176,4 @@ def test_chain_continuous_elastic_and_craig_bampton_smoke():
                         if n.endswith("Rz") and n != "span1.start.Rz")
         assert np.allclose(total[pts], 1.0, atol=1e-6)
         if defn.modes.method == "craig_bampton":
-            assert b.n_constraint == len(b.info["craig_bampton_interface_dofs"]) > 0
+            assert b.n_constraint == sum(len(s.coordinates) for s in b.supports) > 0
