@@ -22,7 +22,8 @@ from bridges import BridgeDefinition, Damping, DefinitionError, Mesh, ModeSelect
 from bridges.exudyn_solver import simulation_settings, solve_exudyn
 from bridges.ffrf import add_bridge
 from bridges.ground_motion import GroundMotion
-from bridges.modal_basis import DeckGeometry, ModalBasis
+from bridges import modal_basis
+from bridges.modal_basis import ModalBasis
 from bridges.modal_solver import solve_modal
 from bridges.moving_loads import MovingLoadCase
 from bridges.seismic import GroundDrive, drive_supports
@@ -81,7 +82,7 @@ def test_every_family_fills_the_supports_and_the_deck(bases, family, method):
     definition; both survive the cache's serialisation."""
     b = bases(family, method)
     assert [s.x for s in b.supports] == [0.0, SPAN]
-    ref = DeckGeometry.of(definition(family, method))
+    ref = modal_basis.DeckGeometry.of(definition(family, method))
     assert b.deck.spans == pytest.approx(ref.spans, abs=1e-9)
     assert (b.deck.width, b.deck.z_top, b.deck.z_bottom) == pytest.approx((ref.width, ref.z_top, ref.z_bottom), abs=1e-9)
     if method == "fixed":
@@ -149,7 +150,7 @@ def run_train(basis: ModalBasis, method: str, **earthquake) -> dict:
     sc = scenario_from_mapping(train_scenario(method, **earthquake))
     trains = sc.make_trains()
     drive = sc.earthquake.drive(trains, sc.solver.step)
-    supports = sc.earthquake.support_drives(drive, [s.x for s in basis.supports], sc.solver.step)
+    supports = sc.earthquake.support_drives(drive, [0.0, SPAN], sc.solver.step)     # the two bearing lines
     model = build_model(trains, basis, ground_motion=drive, support_drives=supports)
     static_equilibrium(model)
     scene, _ = build_scene(model)
@@ -166,9 +167,10 @@ QUAKE = {"kind": "synthetic", "pga": 1.0, "duration": 1.0, "t1": 0.1, "t2": 0.5,
 @pytest.mark.parametrize("quake", ["none", "uniform"], ids=["train", "train+uniform_quake"])
 def test_train_runs_on_every_family_and_reduction(bases, family, quake):
     """The sprung mass on the CB basis (supports held, or all following the uniform record) gives
-    the support-fixed basis's peak midspan deflection within 1 % (same eigenmodes; the CB
-    constraint coordinates stay at zero relative to the frame); the recorder draws the deck of the
-    definition with a pier at each bearing line."""
+    the support-fixed basis's peak midspan deflection within 1e-4 (same eigenmodes, the CB
+    constraint coordinates held at zero relative to the frame; measured ≤ 1e-9, the bound is the
+    Newton tolerance); the recorder draws the deck of the definition with a pier at each bearing
+    line."""
     eq = QUAKE if quake == "uniform" else {}
     runs = {m: run_train(bases(family, m), m, **eq) for m in METHODS}
     for m, r in runs.items():
@@ -179,7 +181,7 @@ def test_train_runs_on_every_family_and_reduction(bases, family, quake):
         assert [p[0] for p in scene.piers] == [0.0, SPAN] and scene.x[-1] == pytest.approx(SPAN)
     a = runs["fixed"]["summary"]["deck"]["peak"]["span0.mid.uz"]
     b = runs["craig_bampton"]["summary"]["deck"]["peak"]["span0.mid.uz"]
-    assert b == pytest.approx(a, rel=0.01)
+    assert b == pytest.approx(a, rel=1e-4)
 
 
 @pytest.mark.parametrize("family", FAMILIES)
