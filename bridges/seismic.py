@@ -97,21 +97,29 @@ def drive_supports(mbs: exu.MainSystem, body: BridgeBody, basis: ModalBasis, dri
     frame follows ``frame`` (default the first support) and every constraint-mode coordinate is
     prescribed as the support's translation relative to the frame (rotation coordinates held at
     zero)."""
-    import exudyn.itemInterface as eii
-
     if len(drives) != len(basis.supports):
         raise ValueError(f"{len(drives)} support drives for {len(basis.supports)} bearing lines")
     frame = frame or drives[0]
     drive_frame(mbs, body, frame)
+    _prescribe_interfaces(mbs, body, basis, drives, frame)
+
+
+def _prescribe_interfaces(mbs: exu.MainSystem, body: BridgeBody, basis: ModalBasis,
+                          drives: list[GroundDrive] | None, frame: GroundDrive | None) -> None:
+    """One coordinate constraint per constraint mode: the support's motion relative to the frame.
+    Coordinates of supports that move with the frame (``drives`` None: all) are held at zero
+    without user functions (no Python call per step)."""
+    import exudyn.itemInterface as eii
+
     n_ground = mbs.AddNode(eii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
     m_ground = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=n_ground, coordinate=0))
+    hidden = eii.VObjectConnectorCoordinate(show=False)
     for coord, support, comp in interface_supports(basis):
         m_q = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=body.modal_node, coordinate=coord))
-        if comp > 2:
-            mbs.AddObject(eii.ObjectConnectorCoordinate(markerNumbers=[m_ground, m_q],
-                                                        visualization=eii.VObjectConnectorCoordinate(show=False)))
+        drive = frame if drives is None else drives[support]
+        if comp > 2 or drive is frame:
+            mbs.AddObject(eii.ObjectConnectorCoordinate(markerNumbers=[m_ground, m_q], visualization=hidden))
             continue
-        drive = drives[support]
 
         def offset(mbs, t, itemNumber, lOffset, drive=drive, comp=comp):
             return float(drive.displacement(t)[comp] - frame.displacement(t)[comp])
@@ -120,19 +128,15 @@ def drive_supports(mbs: exu.MainSystem, body: BridgeBody, basis: ModalBasis, dri
             return float(drive.velocity(t)[comp] - frame.velocity(t)[comp])
 
         mbs.AddObject(eii.ObjectConnectorCoordinate(markerNumbers=[m_ground, m_q], offsetUserFunction=offset,
-                                                    offsetUserFunction_t=offset_t,
-                                                    visualization=eii.VObjectConnectorCoordinate(show=False)))
-
-
-def still_drive(n_supports: int = 1) -> list[GroundDrive]:
-    """Ground at rest for every support (Craig–Bampton bases without earthquake input)."""
-    rest = GroundDrive(GroundMotion(1.0, np.zeros((2, 3))))
-    return [rest] * n_supports
+                                                    offsetUserFunction_t=offset_t, visualization=hidden))
 
 
 def hold_supports(mbs: exu.MainSystem, body: BridgeBody, basis: ModalBasis,
                   drives: list[GroundDrive] | None = None, frame: GroundDrive | None = None) -> None:
     """Prescribe the Craig–Bampton constraint coordinates (supports at rest, or following
-    ``drives``): without this the interface modes of a CB basis would leave the deck unsupported."""
-    drives = drives or still_drive(len(basis.supports))
-    drive_supports(mbs, body, basis, drives, frame)
+    ``drives``, or all following ``frame``): without this the interface modes of a CB basis would
+    leave the deck unsupported. At rest the frame joint stays fixed and no user function is added."""
+    if drives is None and frame is None:
+        _prescribe_interfaces(mbs, body, basis, None, None)
+        return
+    drive_supports(mbs, body, basis, drives or [frame] * len(basis.supports), frame)

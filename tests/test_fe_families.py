@@ -137,11 +137,11 @@ def train_scenario(method: str, **earthquake) -> dict:
     return {"name": "matrix", "bridge": {"spans": [SPAN], "section": SECTION,
                                          "modes": {"count": 4, "method": method}},
             "trains": [{"cars": ["BIGGS-SPRUNG-MASS"], "speed_kmh": 72.0, "start_position": -1.0}],
-            "run": {"duration": 0.8}, "earthquake": earthquake, "output": {"recording": False}}
+            "run": {"duration": 0.5}, "earthquake": earthquake, "output": {"recording": False}}
 
 
 def run_train(basis: ModalBasis, method: str, **earthquake) -> dict:
-    """One sprung mass crossing the span in 0.8 s (optionally shaken); the recorder scene is built
+    """One sprung mass running 0.5 s onto and over the span (optionally shaken); the recorder scene is built
     as in a run. Returns the summary and the scene's deck."""
     from trainmbs.assembly import build_model, static_equilibrium
     from trainmbs.metrics import analyse
