@@ -79,18 +79,27 @@ def test_every_family_fills_the_supports_and_the_deck(bases, family, method):
     """Two bearing lines at x = 0 and 12 m; a CB basis has interface coordinates at both, and
     its vertical constraint modes together are a rigid unit vertical translation of every point
     (to 1e-9: static condensation of a rigid motion is exact). The deck outline is that of the
-    definition; both survive the cache's serialisation."""
+    definition; both survive the cache's serialisation. The CB basis with its supports at rest
+    (:meth:`ModalBasis.fixed_interface`) has the support-fixed frequencies and FFRF terms (1e-6:
+    eigen-solver round-off)."""
     b = bases(family, method)
     assert [s.x for s in b.supports] == [0.0, SPAN]
     ref = modal_basis.DeckGeometry.of(definition(family, method))
     assert b.deck.spans == pytest.approx(ref.spans, abs=1e-9)
-    assert (b.deck.width, b.deck.z_top, b.deck.z_bottom) == pytest.approx((ref.width, ref.z_top, ref.z_bottom), abs=1e-9)
+    got = (b.deck.width, b.deck.z_top, b.deck.z_bottom)
+    assert got == pytest.approx((ref.width, ref.z_top, ref.z_bottom), abs=1e-9)
     if method == "fixed":
         assert b.n_constraint == 0 and all(not s.coordinates for s in b.supports)
     else:
         assert all(2 in s.directions for s in b.supports)
         z = [c for s in b.supports for c, d in zip(s.coordinates, s.directions) if d == 2]
         assert np.allclose(b.shape_z()[:, z].sum(axis=1), 1.0, atol=1e-9)
+        # supports at rest: the fixed-interface part is the support-fixed basis (modes up to sign)
+        fi, ref_b = b.fixed_interface(), bases(family, "fixed")
+        assert np.allclose(fi.frequencies, ref_b.frequencies, rtol=1e-8)
+        for term in ("mPhitTPsi", "mPsiTildePsiTilde", "mXRefTildePsiTilde"):
+            a, r = np.abs(getattr(fi.ffrf, term)), np.abs(getattr(ref_b.ffrf, term))
+            assert np.allclose(a, r, rtol=0, atol=1e-6 * r.max())
     again = ModalBasis.from_bytes(b.to_bytes())
     assert again.supports == b.supports and again.deck == b.deck
 
@@ -141,8 +150,8 @@ def train_scenario(method: str, **earthquake) -> dict:
 
 
 def run_train(basis: ModalBasis, method: str, **earthquake) -> dict:
-    """One sprung mass running 0.5 s onto and over the span (optionally shaken); the recorder scene is built
-    as in a run. Returns the summary and the scene's deck."""
+    """One sprung mass running 0.5 s onto and over the span (optionally shaken); the recorder scene
+    is built as in a run. Returns the summary and the scene's deck."""
     from trainmbs.assembly import build_model, static_equilibrium
     from trainmbs.metrics import analyse
     from trainmbs.recording import build_scene
@@ -256,7 +265,8 @@ def test_unsupported_multi_support_combinations_are_rejected_at_validation(model
 def test_elastic_bearing_under_wave_passage_exits_2_naming_the_field(tmp_path, capsys):
     from trainmbs.cli import main
     p = tmp_path / "bad.toml"
-    p.write_text("[bridge]\nspans = [12.0]\nbearings = [{kind = \"pinned\"}, {kind = \"elastic\", kx = 0.0, kz = 2e9}]\n"
+    p.write_text("[bridge]\nspans = [12.0]\n"
+                 "bearings = [{kind = \"pinned\"}, {kind = \"elastic\", kx = 0.0, kz = 2e9}]\n"
                  "[bridge.modes]\ncount = 4\nmethod = \"craig_bampton\"\n"
                  "[earthquake]\nkind = \"synthetic\"\npga = 1.0\nwave_speed = 200.0\n")
     assert main(["run", str(p), "--out", str(tmp_path / "o")]) == 2
