@@ -20,7 +20,7 @@ import scipy.sparse.linalg as spla
 from .definition import Bearing, BridgeDefinition
 from .errors import DefinitionError
 from .modal_basis import DeckGeometry, FFRFInertia, Line, ModalBasis, Response, ffrf_from_mass_points
-from .reduction import craig_bampton, bearing_supports, modal_damping, support_fixed_modes
+from .reduction import bearing_supports, craig_bampton, modal_damping, support_fixed_modes
 
 _G, _W = np.polynomial.legendre.leggauss(4)
 GAUSS_XI, GAUSS_W = 0.5 * (1.0 + _G), 0.5 * _W

@@ -166,9 +166,10 @@ class Support:
     """One bearing line of the bridge as the consumers see it (earthquake drives, recorder).
 
     ``x`` [m] along the bridge. For a Craig–Bampton basis ``coordinates`` are the modal coordinates
-    of its constraint modes (each a unit motion of one rigidly held DOF of the line, interior
-    statically condensed) and ``directions`` the direction of each (0/1/2 = x/y/z translation,
-    3/4/5 = rotation about x/y/z, see :data:`DIRECTIONS`); a support-fixed basis has none.
+    of its constraint modes (each a unit motion of all rigidly held DOFs of the line in one
+    direction, the others held, interior statically condensed) and ``directions`` the direction of
+    each (0/1/2 = x/y/z translation, 3/4/5 = rotation about x/y/z, see :data:`DIRECTIONS`); a
+    support-fixed basis has none.
     """
 
     x: float

@@ -74,7 +74,7 @@ import scipy.sparse.linalg as spla
 from .definition import Bearing, BridgeDefinition, Damping, ModeSelection
 from .errors import DefinitionError
 from .modal_basis import DeckGeometry, Line, ModalBasis, Response, ffrf_from_mass_matrix, lagrange3
-from .reduction import craig_bampton, bearing_supports, modal_damping, support_fixed_modes
+from .reduction import bearing_supports, craig_bampton, modal_damping, support_fixed_modes
 
 INTORDER = 5          # Gauss order for assembly (3 points per direction), see module docstring
 PENALTY = 1e4         # penalty factor for a rigid component of an otherwise elastic bearing
@@ -405,7 +405,8 @@ def import_fe_matrices(positions: np.ndarray, mass: Any, stiffness: Any, fixed_d
     −1 on a support's constrained DOFs give its reaction). ``modes``: which modes (default 20);
     ``method = "craig_bampton"`` adds constraint modes for ``interface_dofs`` (default: all fixed
     DOFs), one per bearing line and direction (the line's interface DOFs in that direction move
-    together, RBE2-like: see :func:`bridges.reduction.bearing_supports`). ``damping`` (default 1 % modal) with ``shortest_span`` [m] for EN 1991-2.
+    together, RBE2-like: see :func:`bridges.reduction.bearing_supports`). ``damping`` (default 1 %
+    modal) with ``shortest_span`` [m] for EN 1991-2.
     ``supports``: the bearing lines in order as (x [m], DOFs held on the line); default: the fixed
     DOFs grouped by their node's x (one bearing line per cross-section). ``deck``: the deck outline;
     default: spans between the distinct support positions, width from the deck.left/right lines,

@@ -247,9 +247,7 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
         # Craig–Bampton basis: every support prescribed (its own record for wave passage, the
         # uniform motion, or at rest); the frame follows the first support
         from bridges.seismic import hold_supports
-        n = len(basis.supports)
-        drives = support_drives or ([ground_motion] * n if ground_motion is not None else None)
-        hold_supports(mbs, bridge, basis, drives, ground_motion)
+        hold_supports(mbs, bridge, basis, support_drives, ground_motion)
     elif bridge is not None and ground_motion is not None:
         from bridges.seismic import drive_frame
         drive_frame(mbs, bridge, ground_motion)
