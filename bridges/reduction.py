@@ -7,6 +7,7 @@ damping ratios.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 import scipy.linalg as sla
@@ -16,6 +17,7 @@ import scipy.sparse.linalg as spla
 from . import en1991
 from .definition import Damping, ModeSelection
 from .errors import DefinitionError
+from .modal_basis import Support
 
 
 @dataclass(frozen=True)
@@ -116,6 +118,38 @@ def craig_bampton(k: sp.spmatrix, m: sp.spmatrix, interface: np.ndarray, fixed: 
     psi[interior] = -lu.solve(kib.toarray())
     fixed_modes = support_fixed_modes(k, m, held, selection)
     return fixed_modes, psi
+
+
+def bearing_supports(lines: Sequence[tuple[float, Sequence[int]]], interface: np.ndarray | None, first: int,
+                     dofs_per_node: int) -> tuple[tuple[Support, ...], np.ndarray]:
+    """The bearing lines as :class:`Support` objects and the grouping of the interface DOFs into
+    rigid bearing-line interfaces.
+
+    ``lines`` gives (x [m], DOFs held on the line) per bearing in order; ``interface`` the
+    Craig–Bampton interface DOFs (None for support-fixed modes). The held DOFs of one line in one
+    direction (DOF mod ``dofs_per_node``: x, y, z translations, then rotations) form one interface
+    that moves as a whole (RBE2-like: a bearing line follows its ground as a rigid body, which is
+    all the earthquake drives prescribe); its coordinate is ``first`` + its index. Returns the
+    supports and G (n_interface × n_groups, 0/1) so that the grouped constraint modes are Ψ G. An
+    interface DOF on no line is an error: its coordinate could never be prescribed."""
+    interface = np.zeros(0, int) if interface is None else np.asarray(interface, int)
+    owner: dict[int, int] = {}
+    for k, (_, dofs) in enumerate(lines):
+        for d in dofs:
+            owner.setdefault(int(d), k)
+    members: dict[tuple[int, int], list[int]] = {}
+    for i, dof in enumerate(interface.tolist()):
+        if dof not in owner:
+            raise DefinitionError("interface_dofs", f"DOF {dof} lies on no bearing line", "DOFs of the supports")
+        members.setdefault((owner[dof], dof % dofs_per_node), []).append(i)
+    keys = sorted(members)
+    grouping = np.zeros((len(interface), len(keys)))
+    for g, key in enumerate(keys):
+        grouping[members[key], g] = 1.0
+    supports = tuple(Support(float(x), tuple(first + g for g, key in enumerate(keys) if key[0] == k),
+                             tuple(key[1] for key in keys if key[0] == k))
+                     for k, (x, _) in enumerate(lines))
+    return supports, grouping
 
 
 def modal_damping(damping: Damping, frequencies: np.ndarray, shortest_span: float) -> np.ndarray:

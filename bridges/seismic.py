@@ -109,39 +109,45 @@ def modal_seismic_response(basis: ModalBasis, motion: GroundMotion, dt: float | 
 
 
 def interface_supports(basis: ModalBasis) -> list[tuple[int, int, int]]:
-    """For a Craig–Bampton basis: (modal coordinate index, support index, direction 0/1/2 = x/y/z,
-    or 3 = torsion) of every constraint mode, from the interface DOFs of the beam model."""
+    """For a Craig–Bampton basis: (modal coordinate index, support index, direction 0/1/2 = x/y/z
+    translation, 3–5 = rotation) of every constraint mode, from the basis's typed supports (the
+    same for every FE family)."""
     if not basis.n_constraint:
         raise ValueError("multi-support excitation needs a Craig–Bampton basis (modes.method = 'craig_bampton')")
-    dofs = basis.info["craig_bampton_interface_dofs"]
-    nodes = basis.info["support_nodes"]
-    n0 = basis.n_modes - basis.n_constraint
-    out = []
-    for i, dof in enumerate(dofs):
-        node, comp = divmod(int(dof), 6)
-        out.append((n0 + i, nodes.index(node), comp))
-    return out
+    return [(coord, k, comp) for k, sup in enumerate(basis.supports)
+            for coord, comp in zip(sup.coordinates, sup.directions)]
 
 
 def drive_supports(mbs: exu.MainSystem, body: BridgeBody, basis: ModalBasis, drives: list[GroundDrive],
                    frame: GroundDrive | None = None) -> None:
     """Multi-support excitation with a Craig–Bampton basis: each support i follows ``drives[i]``
-    (its own record, or the same record delayed: wave passage). The frame follows ``frame`` (default
-    the first support) and every constraint-mode coordinate is prescribed as the support's
-    translation relative to the frame (torsion coordinates held at zero)."""
-    import exudyn.itemInterface as eii
-
+    (its own record, or the same record delayed: wave passage; one per ``basis.supports``). The
+    frame follows ``frame`` (default the first support) and every constraint-mode coordinate is
+    prescribed as the support's translation relative to the frame (rotation coordinates held at
+    zero)."""
+    if len(drives) != len(basis.supports):
+        raise ValueError(f"{len(drives)} support drives for {len(basis.supports)} bearing lines")
     frame = frame or drives[0]
     drive_frame(mbs, body, frame)
+    _prescribe_interfaces(mbs, body, basis, drives, frame)
+
+
+def _prescribe_interfaces(mbs: exu.MainSystem, body: BridgeBody, basis: ModalBasis,
+                          drives: list[GroundDrive] | None, frame: GroundDrive | None) -> None:
+    """One coordinate constraint per constraint mode: the support's motion relative to the frame.
+    Coordinates of supports that move with the frame (``drives`` None: all) are held at zero
+    without user functions (no Python call per step)."""
+    import exudyn.itemInterface as eii
+
     n_ground = mbs.AddNode(eii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
     m_ground = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=n_ground, coordinate=0))
+    hidden = eii.VObjectConnectorCoordinate(show=False)
     for coord, support, comp in interface_supports(basis):
         m_q = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=body.modal_node, coordinate=coord))
-        if comp > 2:
-            mbs.AddObject(eii.ObjectConnectorCoordinate(markerNumbers=[m_ground, m_q],
-                                                        visualization=eii.VObjectConnectorCoordinate(show=False)))
+        drive = frame if drives is None else drives[support]
+        if comp > 2 or drive is frame:
+            mbs.AddObject(eii.ObjectConnectorCoordinate(markerNumbers=[m_ground, m_q], visualization=hidden))
             continue
-        drive = drives[support]
 
         def offset(mbs, t, itemNumber, lOffset, drive=drive, comp=comp):
             return float(drive.displacement(t)[comp] - frame.displacement(t)[comp])
@@ -150,20 +156,15 @@ def drive_supports(mbs: exu.MainSystem, body: BridgeBody, basis: ModalBasis, dri
             return float(drive.velocity(t)[comp] - frame.velocity(t)[comp])
 
         mbs.AddObject(eii.ObjectConnectorCoordinate(markerNumbers=[m_ground, m_q], offsetUserFunction=offset,
-                                                    offsetUserFunction_t=offset_t,
-                                                    visualization=eii.VObjectConnectorCoordinate(show=False)))
-
-
-def still_drive(n_supports: int = 1) -> list[GroundDrive]:
-    """Ground at rest for every support (Craig–Bampton bases without earthquake input)."""
-    rest = GroundDrive(GroundMotion(1.0, np.zeros((2, 3))))
-    return [rest] * n_supports
+                                                    offsetUserFunction_t=offset_t, visualization=hidden))
 
 
 def hold_supports(mbs: exu.MainSystem, body: BridgeBody, basis: ModalBasis,
                   drives: list[GroundDrive] | None = None, frame: GroundDrive | None = None) -> None:
     """Prescribe the Craig–Bampton constraint coordinates (supports at rest, or following
-    ``drives``): without this the interface modes of a CB basis would leave the deck unsupported."""
-    n = len(basis.info.get("support_nodes", [])) or 1
-    drives = drives or still_drive(n)
-    drive_supports(mbs, body, basis, drives, frame)
+    ``drives``, or all following ``frame``): without this the interface modes of a CB basis would
+    leave the deck unsupported. At rest the frame joint stays fixed and no user function is added."""
+    if drives is None and frame is None:
+        _prescribe_interfaces(mbs, body, basis, None, None)
+        return
+    drive_supports(mbs, body, basis, drives or [frame] * len(basis.supports), frame)
