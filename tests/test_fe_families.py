@@ -188,8 +188,8 @@ def test_train_runs_on_every_family_and_reduction(bases, family, quake):
         sec = definition(family, m).section
         assert (scene.width, scene.z_top, scene.z_bottom) == pytest.approx((4.0, sec.z_top, sec.z_bottom), abs=1e-9)
         assert [p[0] for p in scene.piers] == [0.0, SPAN] and scene.x[-1] == pytest.approx(SPAN)
-    a = runs["fixed"]["summary"]["deck"]["peak"]["span0.mid.uz"]
-    b = runs["craig_bampton"]["summary"]["deck"]["peak"]["span0.mid.uz"]
+    a = runs["fixed"]["summary"]["deck"]["peak_m"]["span0.mid.uz"]
+    b = runs["craig_bampton"]["summary"]["deck"]["peak_m"]["span0.mid.uz"]
     assert b == pytest.approx(a, rel=1e-4)
 
 
@@ -198,7 +198,7 @@ def test_train_under_wave_passage_runs_on_craig_bampton(bases, family):
     """Multi-support input through the train-run path: each bearing line its own delayed record."""
     r = run_train(bases(family, "craig_bampton"), "craig_bampton", **QUAKE, wave_speed=200.0)
     assert r["summary"]["status"] == "completed"
-    assert np.isfinite(r["summary"]["deck"]["peak"]["span0.mid.uz"])
+    assert np.isfinite(r["summary"]["deck"]["peak_m"]["span0.mid.uz"])
 
 
 @pytest.mark.parametrize("family", FAMILIES)
@@ -217,6 +217,7 @@ def test_settlement_of_one_support_moves_midspan_by_half(bases, family):
             self.t, self.t_start, self.enabled = t, 0.0, True
             self.disp = np.column_stack([0 * t, 0 * t, disp])
             self.vel = np.column_stack([0 * t, 0 * t, vel])
+            self.acc = np.column_stack([0 * t, 0 * t, np.gradient(vel, t)])
 
     still = GroundDrive(GroundMotion(1e-3, np.zeros((1501, 3))))
     sc = exu.SystemContainer()
