@@ -271,23 +271,29 @@ class BeamModel:
 
 
 def _line_points(model: BeamModel, y: float, z: float, add_point,
-                 split: frozenset[int] = frozenset()) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Points (node, mid, node) of every element along a line at (y, z); returns segments, x0, x1.
+                 split: frozenset[int] = frozenset()) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Points (node, mid, node) of every element along a line at (y, z), plus the points at ξ = ⅓
+    and ⅔ for the cubic segments (node, ⅓, ⅔, node) that reproduce the element's own field along
+    the line (Hermite/Timoshenko bending is cubic, axial and torsion linear, the section rigid);
+    returns quadratic segments, cubic segments, x0, x1.
 
     At the nodes in ``split`` (section-force stations) the element that starts there gets its own
     point, so that static shear influence values can jump there (left and right limits)."""
     node_point: dict[int, int] = {}
-    segs, x0, x1 = [], [], []
+    segs, cubic, x0, x1 = [], [], [], []
     for e, (a, b) in enumerate(model.mesh.elements):
         pa = node_point.get(a)
         if pa is None or a in split:
             pa = node_point[a] = add_point(e, 0.0, y, z)
+        p1 = add_point(e, 1.0 / 3.0, y, z)
         pm = add_point(e, 0.5, y, z)
+        p2 = add_point(e, 2.0 / 3.0, y, z)
         pb = node_point[b] = add_point(e, 1.0, y, z)
         segs.append((pa, pm, pb))
+        cubic.append((pa, p1, p2, pb))
         x0.append(model.mesh.x[a])
         x1.append(model.mesh.x[b])
-    return np.array(segs), np.array(x0), np.array(x1)
+    return np.array(segs), np.array(cubic), np.array(x0), np.array(x1)
 
 
 def section_nodes(model: BeamModel) -> dict[str, int]:
@@ -302,8 +308,65 @@ def section_nodes(model: BeamModel) -> dict[str, int]:
     return out
 
 
-def _basis_shapes(model: BeamModel, modes: np.ndarray):
-    """Mesh points of the rail and deck lines with the modes evaluated there."""
+#: sub-elements per element for the interior recovery (nodes at ξ = k/6 hold every line point)
+RECOVERY_SUB = 6
+
+
+def _recovery(length: float, props: SectionProps, omega: float) -> np.ndarray:
+    """Interior DOFs ((RECOVERY_SUB − 1)·6 × 12) of an element split into RECOVERY_SUB
+    sub-elements, vibrating at ``omega`` [rad/s] with its end DOFs given: dynamic condensation
+    u_i = −(K_ii − ω² M_ii)⁻¹ (K_ib − ω² M_ib) u_b of the sub-element chain."""
+    sub = BeamElement(length / RECOVERY_SUB, props)
+    ks, ms = sub.stiffness(), sub.mass()
+    n = 6 * (RECOVERY_SUB + 1)
+    d = ks - omega**2 * ms
+    a = np.zeros((n, n))
+    for j in range(RECOVERY_SUB):
+        a[6 * j: 6 * j + 12, 6 * j: 6 * j + 12] += d
+    inner = np.arange(6, n - 6)
+    ends = np.r_[0:6, n - 6:n]
+    return -np.linalg.solve(a[np.ix_(inner, inner)], a[np.ix_(inner, ends)])
+
+
+def _recover_interior(model: BeamModel, modes: np.ndarray, omegas: np.ndarray, pts: list,
+                      point_elem: list, shapes: np.ndarray) -> None:
+    """Mode values at line points inside the elements (0 < ξ < 1), in place in ``shapes``.
+
+    The interdependent Timoshenko interpolation is exact for an element loaded at its ends only
+    (statics), not for one carrying its own inertia load: with Φ = 12EI/(GA_s h²) ≫ 1 (elements
+    shorter than about the depth) its deflection inside is nearly linear between the nodes, off
+    the true mode shape by 1.7 % of the amplitude for the 5th mode of a 20 m, 1.5 m deep span at
+    1 m elements, with slope kinks at every node that excite the higher modes when an axle runs
+    over them (issue 11). The nodal values are exact to round-off, so each element is split into
+    RECOVERY_SUB sub-elements and condensed dynamically at each mode's frequency; the line points
+    sit on sub-element nodes, whose values are as exact as the element nodes'. Static influence
+    values keep the element's own (statically exact) interpolation.
+    """
+    cache: dict[tuple[float, float], np.ndarray] = {}
+    probe = BeamElement(1.0, model.props)
+    for i, (e, xi) in enumerate(point_elem):
+        if not 0.0 < xi < 1.0:
+            continue
+        j = int(round(xi * RECOVERY_SUB))
+        if abs(j - xi * RECOVERY_SUB) > 1e-9:
+            raise ValueError(f"line point at ξ = {xi} is not a recovery sub-node")
+        el = model.elements[e]
+        d = modes[_dofs(model.mesh.elements[e])]
+        node = np.empty((6, modes.shape[1]))
+        for m, w in enumerate(omegas):
+            key = (round(el.length, 12), float(w))
+            if key not in cache:
+                cache[key] = _recovery(el.length, model.props, float(w))
+            node[:, m] = cache[key][6 * (j - 1): 6 * j] @ d[:, m]
+        # rigid section: displacement of (y, z) from the sub-node's 6 DOFs (as at ξ = 0 of any element)
+        amap = probe.point_field(np.array([0.0]), pts[i][1], pts[i][2])[0][:, :6]
+        shapes[3 * i: 3 * i + 3] = amap @ node
+
+
+def _basis_shapes(model: BeamModel, modes: np.ndarray, omegas: np.ndarray):
+    """Mesh points of the rail and deck lines with the modes (circular frequencies ``omegas``
+    [rad/s], 0 for static constraint modes) evaluated there; inside the elements by
+    :func:`_recover_interior`."""
     defn = model.defn
     split = frozenset(section_nodes(model).values())
     pts, rows_dofs, rows_maps, point_elem = [], [], [], []
@@ -321,17 +384,18 @@ def _basis_shapes(model: BeamModel, modes: np.ndarray):
     lines: dict[str, Line] = {}
     for track, rail, y, z in defn.rail_lines():
         name = f"track{track}.rail{rail}"
-        segs, x0, x1 = _line_points(model, y, z, add_point, split)
-        lines[name] = Line(name, segs, x0, x1, y, z)
+        segs, cubic, x0, x1 = _line_points(model, y, z, add_point, split)
+        lines[name] = Line(name, segs, x0, x1, y, z, cubic)
     s = defn.section
     for name, y, z in (("deck.left", s.width / 2, s.z_top), ("deck.centre", 0.0, s.z_top),
                        ("deck.right", -s.width / 2, s.z_top), ("soffit.centre", 0.0, s.z_bottom)):
-        segs, x0, x1 = _line_points(model, y, z, add_point)
-        lines[name] = Line(name, segs, x0, x1, y, z)
+        segs, cubic, x0, x1 = _line_points(model, y, z, add_point)
+        lines[name] = Line(name, segs, x0, x1, y, z, cubic)
     p = len(pts)
     shapes = np.zeros((3 * p, modes.shape[1]))
     for i, (dofs, amap) in enumerate(zip(rows_dofs, rows_maps)):
         shapes[3 * i: 3 * i + 3] = amap @ modes[dofs]
+    _recover_interior(model, modes, omegas, pts, point_elem, shapes)
     return np.array(pts), shapes, lines, rows_dofs, rows_maps, point_elem
 
 
@@ -456,7 +520,8 @@ def build_beam_basis(defn: BridgeDefinition) -> ModalBasis:
         fm = support_fixed_modes(model.K, model.M, model.fixed, defn.modes)
         modes, freqs = fm.shapes, fm.frequencies
         n_constraint = 0
-    points, shapes, lines, rows_dofs, rows_maps, point_elem = _basis_shapes(model, modes)
+    omegas = np.concatenate([2 * np.pi * np.asarray(freqs), np.zeros(n_constraint)])
+    points, shapes, lines, rows_dofs, rows_maps, point_elem = _basis_shapes(model, modes, omegas)
     responses = _responses(model, modes, points, lines, rows_dofs, rows_maps, point_elem)
     ffrf = _ffrf(model, modes)
     zeta = modal_damping(defn.damping, freqs, min(defn.spans))

@@ -1,7 +1,8 @@
 """Moving forces on the Exudyn FFRF bridge through moving contact points.
 
-Each axle puts P/2 on each rail of its track through a :class:`MovingRailPoint`; a PreStep
-function moves the markers and switches the loads on while the axle is on the bridge. The modal
+Each axle puts P/2 on each rail of its track through a :class:`MovingRailForce` (the element's own
+interpolation along the rail, as in the fast path); a PreStep function moves the markers and
+switches the loads on while the axle is on the bridge. The modal
 coordinates are recorded every step and post-processed exactly like the fast modal path (mode
 acceleration for section forces), so the two solvers can be compared one to one.
 """
@@ -17,7 +18,7 @@ import numpy as np
 from .errors import SolverError
 from .ffrf import add_bridge
 from .modal_basis import ModalBasis
-from .moving_contact import MovingRailPoint
+from .moving_contact import MovingRailForce
 from .moving_loads import MovingLoadCase, track_lines, train_modal_forces, train_static
 from .results import MovingLoadResult, deck_accel_points, response_histories
 
@@ -66,9 +67,7 @@ def solve_exudyn(basis: ModalBasis, case: MovingLoadCase, keep_histories: bool =
     for line in lines:
         slots = []
         for _ in range(n_pool):
-            pt = MovingRailPoint(mbs, body, line, s0=-1.0)
-            load = mbs.AddLoad(eii.LoadForceVector(markerNumber=pt.bridge_marker, loadVector=[0.0, 0.0, 0.0]))
-            slots.append([pt, load, None])          # point, load, axle index using it
+            slots.append([MovingRailForce(mbs, body, line), None])   # force, axle index using it
         pools.append((line, slots))
     half = 0.5 * np.asarray(case.loads, float)
 
@@ -78,18 +77,18 @@ def solve_exudyn(basis: ModalBasis, case: MovingLoadCase, keep_histories: bool =
             on = (s_all >= line.start) & (s_all <= line.end)
             active = set(np.nonzero(on)[0].tolist())
             for slot in slots:                       # release slots of axles that left
-                if slot[2] is not None and slot[2] not in active:
-                    mbs.SetLoadParameter(slot[1], "loadVector", [0.0, 0.0, 0.0])
-                    slot[2] = None
-            used = {slot[2] for slot in slots}
-            free = [slot for slot in slots if slot[2] is None]
+                if slot[1] is not None and slot[1] not in active:
+                    slot[0].set_force(0.0)
+                    slot[1] = None
+            used = {slot[1] for slot in slots}
+            free = [slot for slot in slots if slot[1] is None]
             for k in active - used:                  # take a slot for axles that entered
                 slot = free.pop()
-                slot[2] = k
-                mbs.SetLoadParameter(slot[1], "loadVector", [0.0, 0.0, -float(half[k])])
+                slot[1] = k
+                slot[0].set_force(-float(half[k]))
             for slot in slots:
-                if slot[2] is not None:
-                    slot[0].update(float(s_all[slot[2]]))
+                if slot[1] is not None:
+                    slot[0].move(float(s_all[slot[1]]))
         step[0] += 1
         if progress is not None and step[0] % every == 0:
             progress(t, end)

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-FORMAT_VERSION = 3
+FORMAT_VERSION = 4
 
 
 def lagrange3(xi: np.ndarray) -> np.ndarray:
@@ -33,6 +33,13 @@ def _weights(xi: np.ndarray, on: np.ndarray) -> np.ndarray:
     return w
 
 
+def lagrange4(xi: np.ndarray) -> np.ndarray:
+    """Cubic Lagrange weights for nodes at ξ = 0, ⅓, ⅔, 1 (rows: points, columns: the 4 nodes)."""
+    xi = np.asarray(xi, dtype=float)
+    a, b, c, d = xi, xi - 1.0 / 3.0, xi - 2.0 / 3.0, xi - 1.0
+    return np.stack([-4.5 * b * c * d, 13.5 * a * c * d, -13.5 * a * b * d, 4.5 * a * b * c], axis=-1)
+
+
 @dataclass(frozen=True)
 class Line:
     """A polyline of 3-node quadratic segments along x through mesh points (a rail or deck line).
@@ -40,6 +47,13 @@ class Line:
     ``segments`` (n × 3) holds point indices at the segment start, middle and end; ``x0``/``x1``
     (n) the x-range of each segment [m]. Segments are sorted and contiguous along x; where two
     simply supported spans meet, the segment of the span that starts there takes the point.
+
+    ``cubic`` (n × 4, optional) holds points at ξ = 0, ⅓, ⅔, 1 of the same segments for FE
+    families whose field along the line is cubic (beam spine: Hermite/Timoshenko bending, linear
+    torsion); the cubic through them is the element's own displacement field, which the quadratic
+    through three points only approximates, with slope kinks at every node (issue 11). Where the
+    field is quadratic along the line (Hex20 edges and faces) ``cubic`` is None and the quadratic
+    segments are exact.
     """
 
     name: str
@@ -48,6 +62,7 @@ class Line:
     x1: np.ndarray
     y: float
     z: float
+    cubic: np.ndarray | None = None
 
     @property
     def start(self) -> float:
@@ -69,8 +84,14 @@ class Line:
         np.clip(xi, 0.0, 1.0, out=xi)
         return k, xi, h, on
 
+    def segment_at(self, s: float) -> tuple[int, float]:
+        """Segment index and local ξ of one on-bridge position s [m] (scalar, for per-step use)."""
+        k = int(np.clip(np.searchsorted(self.x0, s, side="right") - 1, 0, len(self.x0) - 1))
+        return k, float((s - self.x0[k]) / (self.x1[k] - self.x0[k]))
+
     def locate(self, s: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Point indices (m × 3), weights (m × 3) and an on-bridge mask (m) for positions s [m].
+        """Point indices (m × 3), weights (m × 3) and an on-bridge mask (m) for positions s [m]
+        on the quadratic segments (what a 3-node Exudyn marker holds).
 
         Off the bridge the weights are zero (the first segment's indices are returned so that the
         arrays keep their shape).
@@ -78,6 +99,15 @@ class Line:
         s = np.atleast_1d(np.asarray(s, dtype=float))
         k, xi, _, on = self._segments(s)
         return self.segments[k], _weights(xi, on), on
+
+    def locate_exact(self, s: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Like :meth:`locate`, but with the element's own interpolation: the ``cubic`` points
+        (m × 4) where the line has them, else the quadratic segments (m × 3)."""
+        if self.cubic is None:
+            return self.locate(s)
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        k, xi, _, on = self._segments(s)
+        return self.cubic[k], lagrange4(xi) * on[:, None], on
 
     def locate_with_slope(self, s: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Like :meth:`locate`, plus the weights' derivatives d w/ds [1/m] (m × 3), for slopes
@@ -93,8 +123,11 @@ class Line:
         return self.segments[k], w, dw, on
 
     def point_indices(self) -> np.ndarray:
-        """All distinct point indices of the line, in order along x."""
-        idx = self.segments.ravel()
+        """All distinct point indices of the line (quadratic and cubic points), in order along x."""
+        seg = self.segments
+        if self.cubic is not None:
+            seg = np.column_stack([seg[:, 0], self.cubic[:, 1], seg[:, 1], self.cubic[:, 2], seg[:, 2]])
+        idx = seg.ravel()
         _, first = np.unique(idx, return_index=True)
         return idx[np.sort(first)]
 
@@ -197,13 +230,14 @@ class ModalBasis:
 
     def deck_point_shapes(self, x: np.ndarray, y: float | None = None, component: int = 2) -> np.ndarray:
         """Mode values (m × n) of displacement ``component`` at deck-top points (x [m], y [m]),
-        interpolated quadratically along and linearly across the deck (exact for rigid sections)."""
+        interpolated along the deck lines with the element's own shape functions
+        (:meth:`Line.locate_exact`) and linearly across (exact for rigid sections)."""
         x = np.atleast_1d(np.asarray(x, dtype=float))
         left, centre, right = (self.lines[n] for n in ("deck.left", "deck.centre", "deck.right"))
         rows = self.shapes[component::3, :]
 
         def along(line: Line) -> np.ndarray:
-            idx, w, _ = line.locate(x)
+            idx, w, _ = line.locate_exact(x)
             return np.einsum("mk,mkn->mn", w, rows[idx])
 
         if y is None or y == 0.0:
@@ -229,6 +263,8 @@ class ModalBasis:
             arrays[f"line/{name}/segments"] = ln.segments
             arrays[f"line/{name}/x0"] = ln.x0
             arrays[f"line/{name}/x1"] = ln.x1
+            if ln.cubic is not None:
+                arrays[f"line/{name}/cubic"] = ln.cubic
         for name, r in self.responses.items():
             meta["responses"][name] = {"kind": r.kind, "x": r.x, "unit": r.unit}
             arrays[f"resp/{name}/modal"] = r.modal
@@ -250,7 +286,8 @@ class ModalBasis:
         meta = json.loads(bytes(z["meta"]).decode())
         if meta.get("version") != FORMAT_VERSION:
             raise ValueError(f"modal basis format {meta.get('version')} != {FORMAT_VERSION}")
-        lines = {n: Line(n, z[f"line/{n}/segments"], z[f"line/{n}/x0"], z[f"line/{n}/x1"], m["y"], m["z"])
+        lines = {n: Line(n, z[f"line/{n}/segments"], z[f"line/{n}/x0"], z[f"line/{n}/x1"], m["y"], m["z"],
+                         z[f"line/{n}/cubic"] if f"line/{n}/cubic" in z.files else None)
                  for n, m in meta["lines"].items()}
         responses = {n: Response(n, m["kind"], m["x"], m["unit"], z[f"resp/{n}/modal"], z[f"resp/{n}/static"])
                      for n, m in meta["responses"].items()}

@@ -1,9 +1,12 @@
-"""Moving contact points: a point travelling along a rail line, on the flexible bridge or on the
-rigid approach track before and after it.
+"""Moving contact points and moving forces along a rail line of the FFRF bridge.
 
-On the bridge the point is a MarkerSuperElementPosition on the FFRF body whose three mesh nodes and
-quadratic Lagrange weights follow the position s each step (reproducing the FE displacement along
-the rail's quadratic edges); off the bridge it is a ground marker at (s, y, z). Exudyn passes the
+A :class:`MovingRailPoint` travels on the flexible bridge or on the rigid approach track before and
+after it: on the bridge a MarkerSuperElementPosition whose three mesh nodes and quadratic Lagrange
+weights follow the position s each step (exact along Hex20 edges; on the beam spine the quadratic
+through exact mode values 0.5 m apart at 1 m elements, see :func:`Line.locate`); off the bridge a
+ground marker at (s, y, z). A :class:`MovingRailForce` applies a force with the element's own
+interpolation (:meth:`Line.locate_exact`, cubic on the beam spine) split over markers of at most
+two nodes, so its modal force is the fast path's exactly. Exudyn passes the
 END of the step to PreStep functions, so callers update with the position at that time
 (exudyn notes §2). The marker velocity is the material velocity only: a convective v·∂w/∂x term,
 where needed, is added by the contact law using :meth:`MovingRailPoint.slope_weights`.
@@ -15,7 +18,7 @@ import exudyn.itemInterface as eii
 import numpy as np
 
 from .ffrf import BridgeBody
-from .modal_basis import Line, lagrange3
+from .modal_basis import Line, lagrange3, lagrange4
 
 
 class MovingRailPoint:
@@ -43,8 +46,7 @@ class MovingRailPoint:
         line = self.line
         on = line.start <= s <= line.end
         if on:
-            k = int(np.clip(np.searchsorted(line.x0, s, side="right") - 1, 0, len(line.x0) - 1))
-            xi = (s - line.x0[k]) / (line.x1[k] - line.x0[k])
+            k, xi = line.segment_at(s)
             nodes = [int(i) for i in line.segments[k]]
             if nodes != self.nodes:
                 self.nodes = nodes
@@ -72,7 +74,51 @@ class MovingRailPoint:
         """d(weights)/ds [1/m] at the current position (for the convective term v·∂u/∂s)."""
         if not self.on_bridge:
             return [0.0, 0.0, 0.0]
-        k = int(np.clip(np.searchsorted(self.line.x0, self.s, side="right") - 1, 0, len(self.line.x0) - 1))
+        k, xi = self.line.segment_at(self.s)
         h = self.line.x1[k] - self.line.x0[k]
-        xi = (self.s - self.line.x0[k]) / h
         return [(4 * xi - 3) / h, (4 - 8 * xi) / h, (4 * xi - 1) / h]
+
+
+class MovingRailForce:
+    """A vertical force moving along rail line ``line`` of ``body`` on the bridge.
+
+    The force is spread with the element's own interpolation (:meth:`Line.locate_exact`: 4 cubic
+    points on the beam spine, 3 on Hex20 faces) over two MarkerSuperElementPosition markers of at
+    most two nodes each, and the full force acts on both: the generalised force Σ_m J_mᵀ F =
+    F·Σ_k w_k φ_k is that of one marker over all points, while each marker stays small (marker cost
+    grows with its node count, exudyn notes §3). The markers' positions carry no meaning; use
+    :class:`MovingRailPoint` where a contact needs the rail position.
+    """
+
+    def __init__(self, mbs: exu.MainSystem, body: BridgeBody, line: Line) -> None:
+        self.mbs = mbs
+        self.line = line
+        self.points = line.cubic if line.cubic is not None else line.segments
+        self.shape = lagrange4 if line.cubic is not None else lagrange3
+        width = self.points.shape[1]
+        self.parts = [slice(0, 2), slice(2, width)]
+        first = [int(i) for i in self.points[0]]
+        self.nodes = [first[p] for p in self.parts]
+        self.markers, self.loads = [], []
+        for nodes in self.nodes:
+            m = mbs.AddMarker(eii.MarkerSuperElementPosition(
+                bodyNumber=body.object, meshNodeNumbers=nodes, weightingFactors=[1.0] + [0.0] * (len(nodes) - 1),
+                visualization=eii.VMarkerSuperElementPosition(show=False)))
+            self.markers.append(m)
+            self.loads.append(mbs.AddLoad(eii.LoadForceVector(markerNumber=m, loadVector=[0.0, 0.0, 0.0])))
+
+    def set_force(self, fz: float) -> None:
+        """Set the vertical force [N] (up positive; 0 releases it)."""
+        for load in self.loads:
+            self.mbs.SetLoadParameter(load, "loadVector", [0.0, 0.0, float(fz)])
+
+    def move(self, s: float) -> None:
+        """Move the force to position s [m] on the bridge."""
+        k, xi = self.line.segment_at(s)
+        nodes = [int(i) for i in self.points[k]]
+        w = [float(v) for v in self.shape(xi)]
+        for j, part in enumerate(self.parts):
+            if nodes[part] != self.nodes[j]:
+                self.nodes[j] = nodes[part]
+                self.mbs.SetMarkerParameter(self.markers[j], "meshNodeNumbers", nodes[part])
+            self.mbs.SetMarkerParameter(self.markers[j], "weightingFactors", w[part])

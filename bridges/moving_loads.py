@@ -2,7 +2,8 @@
 forces and static influence lines both solvers share (Yang–Yau–Wu §2.6).
 
 An axle load P on a track acts as P/2 downward on each of the track's two rail lines, interpolated
-on the rail line's 3-node segments exactly as the Exudyn moving contact points do.
+with the element's own shape functions along the line (:meth:`Line.locate_exact`: cubic on the
+beam spine, quadratic on Hex20 faces), exactly as the Exudyn moving forces apply it.
 """
 from __future__ import annotations
 
@@ -76,7 +77,7 @@ def unit_load_modal_force(basis: ModalBasis, track: int, s: np.ndarray) -> np.nd
     out = np.zeros((len(np.atleast_1d(s)), basis.n_modes))
     shz = basis.shape_z()
     for line in track_lines(basis, track):
-        idx, w, _ = line.locate(s)
+        idx, w, _ = line.locate_exact(s)
         out -= 0.5 * np.einsum("mk,mkn->mn", w, shz[idx])
     return out
 
@@ -86,7 +87,7 @@ def unit_load_static(basis: ModalBasis, track: int, s: np.ndarray, names: list[s
     out = np.zeros((len(np.atleast_1d(s)), len(names)))
     table = np.stack([basis.responses[n].static for n in names], axis=1) if names else np.zeros((len(basis.points), 0))
     for line in track_lines(basis, track):
-        idx, w, _ = line.locate(s)
+        idx, w, _ = line.locate_exact(s)
         out += 0.5 * np.einsum("mk,mkr->mr", w, table[idx])
     return out
 
