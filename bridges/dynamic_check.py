@@ -1,5 +1,7 @@
 """EN 1991-2 §6.4.6 dynamic check: sweep load trains over a speed range, envelope the responses,
 find the worst speed per train and compare the peak deck acceleration with EN 1990 A2.4.4.2.1.
+The verdict uses the peak over all deck points ("peak_deck_acceleration_m_s2", EN 1991-2
+§6.4.6.5); the peak at midspan ("peak_midspan_acceleration_m_s2") is reported beside it.
 
 Resonance speeds v = f_n·D/i and cancellation spans L/D = i − ½ (Yang–Yau–Wu §2.6.3–2.6.4) are
 reported for each train's regular coach spacing D.
@@ -77,17 +79,21 @@ class SweepResult:
     span: float
 
     def envelope(self) -> pd.DataFrame:
-        """Per speed: max peak deck acceleration over trains and the train that gives it."""
+        """Per speed: max peak deck acceleration (over the deck) over trains and the train that gives
+        it, and the max midspan acceleration over trains."""
         t = self.table
         idx = t.groupby("speed_km_h")["peak_deck_acceleration_m_s2"].idxmax()
         env = t.loc[idx, ["speed_km_h", "train", "peak_deck_acceleration_m_s2"]].reset_index(drop=True)
+        mid = t.groupby("speed_km_h")["peak_midspan_acceleration_m_s2"].max()
+        env["peak_midspan_acceleration_m_s2"] = mid.loc[env["speed_km_h"]].to_numpy()
         return env
 
     def worst_per_train(self) -> pd.DataFrame:
         """Per train: the speed with the largest deck acceleration and its value, plus max DAFs."""
         t = self.table
         idx = t.groupby("train")["peak_deck_acceleration_m_s2"].idxmax()
-        cols = ["train", "speed_km_h", "peak_deck_acceleration_m_s2"] + [c for c in t.columns if c.endswith(".daf")]
+        cols = (["train", "speed_km_h", "peak_deck_acceleration_m_s2", "peak_midspan_acceleration_m_s2"]
+                + [c for c in t.columns if c.endswith(".daf")])
         worst = t.loc[idx, cols].reset_index(drop=True)
         return worst
 
@@ -108,6 +114,7 @@ class SweepResult:
             "frequencies_hz": [float(f) for f in self.frequencies],
             "acceleration_cutoff_hz": self.cutoff,
             "limit_m_s2": self.limit, "peak_deck_acceleration_m_s2": peak,
+            "peak_midspan_acceleration_m_s2": float(t["peak_midspan_acceleration_m_s2"].max()),
             "worst_train": str(t.loc[k, "train"]), "worst_speed_km_h": float(t.loc[k, "speed_km_h"]),
             "passed": bool(peak <= self.limit),
             "max_daf": {c[:-4]: float(t[c].max()) for c in daf_cols},

@@ -3,7 +3,9 @@
 Impact factors follow Yang–Yau–Wu §2.3–2.5 (midpoint displacement, midpoint moment, end shear):
 DAF = max|R_dyn| / max|R_static|, I = DAF − 1, with R_static the exact static response to the same
 train crawling. Deck accelerations are evaluated at the deck-top lines (left edge, centre, right
-edge) at every element node, with the modes kept by the EN 1990 A2.4.4.2.1 cut-off.
+edge) at every element node, with the modes kept by the EN 1990 A2.4.4.2.1 cut-off: the peak over
+all these points is the EN 1991-2 §6.4.6.5 value ("peak_deck_acceleration"); the peak at the
+deck-centre midspan point(s) is reported beside it ("peak_midspan_acceleration").
 """
 from __future__ import annotations
 
@@ -31,6 +33,16 @@ def deck_accel_points(basis: ModalBasis) -> np.ndarray:
     return basis.shape_z()[deck_accel_indices(basis)]
 
 
+def midspan_accel_index(basis: ModalBasis) -> np.ndarray:
+    """Indices into the deck-acceleration points of the deck-centre point nearest each midspan
+    (the x of the ``span<j>.mid.uz`` responses)."""
+    pts = basis.points[deck_accel_indices(basis)]
+    centre = np.abs(pts[:, 1]) < 1e-9
+    cand = np.nonzero(centre)[0]
+    xs = [r.x for n, r in basis.responses.items() if n.endswith(".mid.uz")]
+    return np.array([cand[np.argmin(np.abs(pts[cand, 0] - x))] for x in xs], dtype=int)
+
+
 def response_histories(basis: ModalBasis, names: list[str], q: np.ndarray, forces: np.ndarray,
                        static: np.ndarray) -> np.ndarray:
     """Mode-acceleration method: R = R_static + Σ r_i (q_i − F_i/ω_i²) (nt × r)."""
@@ -48,7 +60,8 @@ class MovingLoadResult:
 
     ``times`` [s]; ``names`` of the responses with their ``dynamic`` and ``static`` histories
     (nt × r, units per response: m, N·m, N); peak |deck acceleration| per deck point [m/s²] with
-    the points' x/y [m]; optional modal coordinates; scalar ``summary``.
+    the points' x/y [m] and the indices ``midspan_points`` of the deck-centre midspan points among
+    them; optional modal coordinates; scalar ``summary``.
     """
 
     case_name: str
@@ -62,6 +75,7 @@ class MovingLoadResult:
     peak_static: np.ndarray
     accel_points: np.ndarray
     peak_accel_per_point: np.ndarray
+    midspan_points: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
     accel_history: np.ndarray | None = None
     modal_coordinates: np.ndarray | None = None
     modal_accelerations: np.ndarray | None = None
@@ -78,7 +92,7 @@ class MovingLoadResult:
         return cls(case_name=case.name, speed=case.speed, solver=solver, times=t if keep else None,
                    names=names, dynamic=dyn if keep else None, static=static if keep else None,
                    peak_dynamic=np.max(np.abs(dyn), axis=0), peak_static=np.max(np.abs(static), axis=0),
-                   accel_points=pts, peak_accel_per_point=peak_acc,
+                   accel_points=pts, peak_accel_per_point=peak_acc, midspan_points=midspan_accel_index(basis),
                    accel_history=acc if keep else None, modal_coordinates=q,
                    modal_accelerations=qdd if keep else None)
 
@@ -91,8 +105,16 @@ class MovingLoadResult:
 
     @property
     def peak_acceleration(self) -> float:
-        """Largest vertical deck acceleration magnitude [m/s²]."""
+        """Largest vertical deck acceleration magnitude over all deck points [m/s²] (EN 1991-2
+        §6.4.6.5 checks this value)."""
         return float(np.max(self.peak_accel_per_point))
+
+    @property
+    def peak_midspan_acceleration(self) -> float:
+        """Largest vertical acceleration magnitude at the deck-centre midspan point(s) [m/s²]."""
+        if not len(self.midspan_points):
+            return float("nan")
+        return float(np.max(self.peak_accel_per_point[self.midspan_points]))
 
     @property
     def peak_acceleration_x(self) -> float:
@@ -114,11 +136,13 @@ class MovingLoadResult:
         return self.modal_coordinates @ phi, self.modal_accelerations @ phi
 
     def summary(self) -> dict[str, Any]:
-        """Scalar results: peaks, DAFs (impact factor I = DAF − 1), peak deck acceleration."""
+        """Scalar results: peaks, DAFs (impact factor I = DAF − 1), peak deck acceleration over the
+        whole deck (and where) and at midspan."""
         out: dict[str, Any] = {"train": self.case_name, "speed_m_s": self.speed,
                                "speed_km_h": self.speed * 3.6, "solver": self.solver,
                                "peak_deck_acceleration_m_s2": self.peak_acceleration,
                                "peak_deck_acceleration_x_m": self.peak_acceleration_x,
+                               "peak_midspan_acceleration_m_s2": self.peak_midspan_acceleration,
                                "wall_seconds": self.wall_seconds}
         for n, d, s, f in zip(self.names, self.peak_dynamic, self.peak_static, self.daf.values()):
             out[f"{n}.peak_dynamic"] = float(d)

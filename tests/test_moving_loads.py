@@ -162,3 +162,117 @@ def test_deck_point_history_matches_midspan_response(beam50):
     # the deck-acceleration envelope point at (25, 0) holds the same modal superposition
     k = int(np.argmin(np.hypot(r.accel_points[:, 0] - 25.0, r.accel_points[:, 1])))
     assert np.isclose(np.max(np.abs(az)), r.peak_accel_per_point[k], rtol=1e-9)
+
+
+# --- per-run accuracy on a coarse mesh (issue 11) ---------------------------------------------------
+def coarse_span():
+    """20 m simply supported 5 × 1.5 m rectangle, 1 m Timoshenko elements (Φ = 12EI/(GA_s h²) ≈ 6.5:
+    shear-dominated elements), 13 modes of which 5 are vertical bending (6.2 … 132 Hz), 1 % damping."""
+    return BridgeDefinition(spans=(20.0,), section=Section(shape="rectangle", width=5.0, height=1.5),
+                            material=Material(E=34e9, nu=0.2, rho=2500.0), mesh=Mesh(element_length=1.0),
+                            tracks=(Track(rail_height=0.0, rail_spacing=1.5),), modes=ModeSelection(count=13),
+                            damping=Damping(kind="modal", ratio=0.01))
+
+
+def sine_modes(basis, L):
+    """The vertical bending modes of the basis as A_n sin(nπx/L): (index, n, A_n). The FE nodal
+    values equal A_n sin(nπx_i/L) to round-off (asserted), so only the nodes feed the reference."""
+    lines = [basis.rail_line(0, r) for r in (0, 1)]
+    nodes = [np.r_[ln.segments[:, 0], ln.segments[-1, 2]] for ln in lines]
+    x = basis.points[nodes[0], 0]
+    out = []
+    for i in range(basis.n_modes):
+        uz = basis.shape_z()[nodes[0], i]
+        if np.abs(uz).max() < 1e-3 * np.abs(basis.shapes[:, i]).max():
+            continue                                 # lateral or axial
+        if np.abs(uz - basis.shape_z()[nodes[1], i]).max() > 1e-6 * np.abs(uz).max():
+            continue                                 # torsion: not excited by equal rail loads
+        n = 1 + int(np.argmax([abs(uz @ np.sin(k * np.pi * x / L)) for k in range(1, 12)]))
+        s = np.sin(n * np.pi * x / L)
+        a = float(uz @ s / (s @ s))
+        assert np.abs(uz - a * s).max() < 1e-9 * abs(a)
+        out.append((i, n, a))
+    return out
+
+
+def sine_mode_acceleration(t, omega, zeta, n, amp, L, v, positions, loads):
+    """Exact q̈_n(t) of q̈ + 2ζωq̇ + ω²q = −Σ_k P_k A sin(nπ(vt − d_k)/L) on the span, from rest.
+
+    One axle gives the one-sided sine response s(τ) from rest, minus (−1)^n s(τ − L/v) (the same
+    sine started when it leaves, which cancels the force from then on). s̈ = Im(A Ω² H e^{iΩτ}) +
+    Re(c λ² e^{λτ}), H = 1/(ω² − Ω² + 2iζωΩ), λ = −ζω + iω_d, c from s(0) = ṡ(0) = 0; the sum over
+    axles collapses to cumulative sums of P_k e^{−iΩt_k} and P_k e^{−λt_k} (closed form, no steps).
+    """
+    om = n * math.pi * v / L
+    h = 1.0 / (omega**2 - om**2 + 2j * zeta * omega * om)
+    sig, wd = zeta * omega, omega * math.sqrt(1 - zeta**2)
+    lam = -sig + 1j * wd
+    a = (amp * h).imag                               # −s_p(0), s_p = Im(−A H e^{iΩτ})
+    c = a + 1j * (-sig * a - amp * om * h.real) / wd
+    tk = np.asarray(positions) / v
+
+    def one_sided(shift):
+        ts = tk + shift
+        k = np.searchsorted(ts, t, side="right")
+        c1 = np.r_[0, np.cumsum(np.asarray(loads) * np.exp(-1j * om * ts))][k]
+        c2 = np.r_[0, np.cumsum(np.asarray(loads) * np.exp(-lam * ts))][k]
+        return (amp * om**2 * h * np.exp(1j * om * t) * c1).imag + (c * lam**2 * np.exp(lam * t) * c2).real
+
+    return one_sided(0.0) - (-1) ** n * one_sided(L / v)
+
+
+def reference_peaks(basis, case, t, L):
+    """Peak |acceleration| at midspan and over the nodes x = 0, 1, …, L (m/s²) by exact modal
+    superposition of the sine modes with the basis' frequencies, damping and nodal amplitudes."""
+    xs = np.linspace(0.0, L, int(round(L)) + 1)
+    acc = np.zeros((len(t), len(xs)))
+    for i, n, amp in sine_modes(basis, L):
+        qdd = sine_mode_acceleration(t, basis.omega[i], basis.damping_ratios[i], n, amp, L, case.speed,
+                                     case.positions, case.loads)
+        acc += np.outer(qdd, amp * np.sin(n * np.pi * xs / L))
+    return np.abs(acc[:, len(xs) // 2]).max(), np.abs(acc).max()
+
+
+@pytest.fixture(scope="module")
+def coarse():
+    return build_beam_basis(coarse_span())
+
+
+# the issue's worst runs (A5/A8 at 145, A6 at 150 km/h) and the worst of this span on the old
+# 3-node interpolation (A9 170, A7 175, A4 180: up to 10 % off; A10 220: 3 % even at 0.5 m), plus
+# resonance and high-speed runs
+PER_RUN = [(5, 145), (8, 145), (6, 150), (9, 170), (7, 175), (4, 180), (10, 220), (1, 250), (3, 300), (2, 420)]
+
+
+def test_every_run_within_1_percent_of_exact_sine_modes_on_1m_mesh(coarse):
+    """Per-run criterion: peak midspan and deck accelerations of the fast path within 1 % of the
+    exact solution at every listed train/speed. Before the fix (quadratic through the element's
+    interdependent field, which is nearly linear inside shear-dominated elements) the worst of
+    these was 10 % off; after it the measured worst over all 570 HSLM runs is ~0.1 %. 1 % is
+    the issue's criterion: the remaining differences are the cubic interpolation of the recovered
+    mode (≤ 3e-4 of the 5th mode's amplitude) and the FE frequencies' own use in both."""
+    from bridges.load_trains import hslm_a_all
+    trains = hslm_a_all()
+    worst = []
+    for k, kmh in PER_RUN:
+        tr = trains[k - 1]
+        r = solve_modal(coarse, MovingLoadCase(tr.positions, tr.loads, kmh / 3.6))
+        mid, deck = reference_peaks(coarse, MovingLoadCase(tr.positions, tr.loads, kmh / 3.6), r.times, 20.0)
+        worst.append((abs(r.peak_midspan_acceleration / mid - 1), abs(r.peak_acceleration / deck - 1), tr.name, kmh))
+    assert max(w[0] for w in worst) < 0.01, max(worst)
+    assert max(w[1] for w in worst) < 0.01, max(worst, key=lambda w: w[1])
+
+
+@pytest.mark.slow
+def test_exudyn_moving_forces_per_run_within_1_percent_of_exact_sine_modes(coarse):
+    """The Exudyn path on the worst run of the issue (A8 at 145 km/h; its first 10 axles keep it at
+    ~13k steps): within 1 % of the exact solution (was +2.3 % with the 3-node markers; the
+    trapezoidal rule at h = 0.2 ms adds ~0.3 %)."""
+    from bridges.exudyn_solver import solve_exudyn
+    from bridges.load_trains import hslm_a
+    tr = hslm_a(8)
+    case = MovingLoadCase(tr.positions[:10], tr.loads[:10], 145 / 3.6, dt=2e-4, tail=0.3)
+    r = solve_exudyn(coarse, case)
+    mid, deck = reference_peaks(coarse, case, r.times, 20.0)
+    assert abs(r.peak_midspan_acceleration / mid - 1) < 0.01
+    assert abs(r.peak_acceleration / deck - 1) < 0.01
