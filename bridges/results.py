@@ -3,7 +3,7 @@
 Impact factors follow Yang–Yau–Wu §2.3–2.5 (midpoint displacement, midpoint moment, end shear):
 DAF = max|R_dyn| / max|R_static|, I = DAF − 1, with R_static the exact static response to the same
 train crawling. Deck accelerations are evaluated at the deck-top lines (left edge, centre, right
-edge) at every element node, with the modes kept by the EN 1990 A2.4.4.2.1 cut-off: the peak over
+edge) at every element node and between (:func:`deck_accel_indices`), with the modes kept by the EN 1990 A2.4.4.2.1 cut-off: the peak over
 all these points is the EN 1991-2 §6.4.6.5 value ("peak_deck_acceleration"); the peak at the
 deck-centre midspan point(s) is reported beside it ("peak_midspan_acceleration").
 """
@@ -20,11 +20,15 @@ from .moving_loads import MovingLoadCase
 
 
 def deck_accel_indices(basis: ModalBasis) -> np.ndarray:
-    """Point indices of the deck-top lines' node points (segment ends), in line order."""
+    """Point indices of the deck-top lines' evenly spaced points, in line order: element nodes and
+    thirds where the line has cubic points (beam spine), nodes and midpoints otherwise. The peak
+    over points a spacing d apart misses the true peak of a mode with wavenumber k by up to
+    (kd)²/8: 3 % for the 3rd mode of a 20 m span at d = 1 m, 0.3 % at d = ⅓ m."""
     out = []
     for name in ("deck.left", "deck.centre", "deck.right"):
-        seg = basis.lines[name].segments
-        out.append(np.concatenate([seg[:, 0], seg[-1:, 2]]))
+        ln = basis.lines[name]
+        seg = ln.cubic if ln.cubic is not None else ln.segments
+        out.append(np.concatenate([seg[:, :-1].ravel(), seg[-1:, -1]]))
     return np.concatenate(out)
 
 
@@ -88,7 +92,7 @@ class MovingLoadResult:
                        keep: bool, solver: str, qdd: np.ndarray | None = None) -> "MovingLoadResult":
         """Reduce full histories to peaks (and keep the histories if asked)."""
         pts = basis.points[deck_accel_indices(basis)][:, :2]
-        peak_acc = np.max(np.abs(acc), axis=0)
+        peak_acc = np.maximum(acc.max(axis=0), -acc.min(axis=0))      # max |acc| without a temporary
         return cls(case_name=case.name, speed=case.speed, solver=solver, times=t if keep else None,
                    names=names, dynamic=dyn if keep else None, static=static if keep else None,
                    peak_dynamic=np.max(np.abs(dyn), axis=0), peak_static=np.max(np.abs(static), axis=0),

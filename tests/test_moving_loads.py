@@ -221,16 +221,18 @@ def sine_mode_acceleration(t, omega, zeta, n, amp, L, v, positions, loads):
     return one_sided(0.0) - (-1) ** n * one_sided(L / v)
 
 
-def reference_peaks(basis, case, t, L):
-    """Peak |acceleration| at midspan and over the nodes x = 0, 1, …, L (m/s²) by exact modal
-    superposition of the sine modes with the basis' frequencies, damping and nodal amplitudes."""
-    xs = np.linspace(0.0, L, int(round(L)) + 1)
+def reference_peaks(basis, case, r, L):
+    """Peak |acceleration| at midspan and over the deck points of run ``r`` (m/s²) by exact modal
+    superposition of the sine modes with the basis' frequencies, damping and nodal amplitudes
+    (vertical bending: the same at every y)."""
+    t = r.times
+    xs = np.unique(np.r_[r.accel_points[:, 0], L / 2])
     acc = np.zeros((len(t), len(xs)))
     for i, n, amp in sine_modes(basis, L):
         qdd = sine_mode_acceleration(t, basis.omega[i], basis.damping_ratios[i], n, amp, L, case.speed,
                                      case.positions, case.loads)
         acc += np.outer(qdd, amp * np.sin(n * np.pi * xs / L))
-    return np.abs(acc[:, len(xs) // 2]).max(), np.abs(acc).max()
+    return np.abs(acc[:, np.argmin(np.abs(xs - L / 2))]).max(), np.abs(acc).max()
 
 
 @pytest.fixture(scope="module")
@@ -257,7 +259,7 @@ def test_every_run_within_1_percent_of_exact_sine_modes_on_1m_mesh(coarse):
     for k, kmh in PER_RUN:
         tr = trains[k - 1]
         r = solve_modal(coarse, MovingLoadCase(tr.positions, tr.loads, kmh / 3.6))
-        mid, deck = reference_peaks(coarse, MovingLoadCase(tr.positions, tr.loads, kmh / 3.6), r.times, 20.0)
+        mid, deck = reference_peaks(coarse, MovingLoadCase(tr.positions, tr.loads, kmh / 3.6), r, 20.0)
         worst.append((abs(r.peak_midspan_acceleration / mid - 1), abs(r.peak_acceleration / deck - 1), tr.name, kmh))
     assert max(w[0] for w in worst) < 0.01, max(worst)
     assert max(w[1] for w in worst) < 0.01, max(worst, key=lambda w: w[1])
@@ -273,6 +275,6 @@ def test_exudyn_moving_forces_per_run_within_1_percent_of_exact_sine_modes(coars
     tr = hslm_a(8)
     case = MovingLoadCase(tr.positions[:10], tr.loads[:10], 145 / 3.6, dt=2e-4, tail=0.3)
     r = solve_exudyn(coarse, case)
-    mid, deck = reference_peaks(coarse, case, r.times, 20.0)
+    mid, deck = reference_peaks(coarse, case, r, 20.0)
     assert abs(r.peak_midspan_acceleration / mid - 1) < 0.01
     assert abs(r.peak_acceleration / deck - 1) < 0.01
