@@ -273,8 +273,9 @@ class BeamModel:
 def _line_points(model: BeamModel, y: float, z: float, add_point,
                  split: frozenset[int] = frozenset()) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Points (node, mid, node) of every element along a line at (y, z), plus the points at ξ = ⅓
-    and ⅔ for the cubic segments (node, ⅓, ⅔, node) that reproduce the element's own field along
-    the line (Hermite/Timoshenko bending is cubic, axial and torsion linear, the section rigid);
+    and ⅔ for the cubic segments (node, ⅓, ⅔, node) through the recovered mode values
+    (:func:`_recover_interior`; interpolation error ≤ 3e-4 of the 5th mode's amplitude at 1 m
+    elements on a 20 m span, against 4e-3 for the quadratic, whose slope also kinks at the nodes);
     returns quadratic segments, cubic segments, x0, x1.
 
     At the nodes in ``split`` (section-force stations) the element that starts there gets its own

@@ -48,12 +48,13 @@ class Line:
     (n) the x-range of each segment [m]. Segments are sorted and contiguous along x; where two
     simply supported spans meet, the segment of the span that starts there takes the point.
 
-    ``cubic`` (n × 4, optional) holds points at ξ = 0, ⅓, ⅔, 1 of the same segments for FE
-    families whose field along the line is cubic (beam spine: Hermite/Timoshenko bending, linear
-    torsion); the cubic through them is the element's own displacement field, which the quadratic
-    through three points only approximates, with slope kinks at every node (issue 11). Where the
-    field is quadratic along the line (Hex20 edges and faces) ``cubic`` is None and the quadratic
-    segments are exact.
+    ``cubic`` (n × 4, optional) holds points at ξ = 0, ⅓, ⅔, 1 of the same segments where the
+    mode shape along the line is smooth inside a segment (beam spine, whose interior mode values
+    are recovered at each mode's frequency): the cubic through them follows the mode closely,
+    while the quadratic through three points has slope kinks at every node that a moving axle
+    turns into forcing of the higher modes (issue 11: up to 4 % per run at 1 m elements). Where
+    the FE field itself is quadratic along the line (Hex20 edges and faces) ``cubic`` is None and
+    the quadratic segments are the element's own shape functions.
     """
 
     name: str
