@@ -3,7 +3,9 @@
 Impact factors follow Yang–Yau–Wu §2.3–2.5 (midpoint displacement, midpoint moment, end shear):
 DAF = max|R_dyn| / max|R_static|, I = DAF − 1, with R_static the exact static response to the same
 train crawling. Deck accelerations are evaluated at the deck-top lines (left edge, centre, right
-edge) at every element node, with the modes kept by the EN 1990 A2.4.4.2.1 cut-off.
+edge) at every element node and between (:func:`deck_accel_indices`), with the modes kept by the EN 1990 A2.4.4.2.1 cut-off: the peak over
+all these points is the EN 1991-2 §6.4.6.5 value ("peak_deck_acceleration"); the peak at the
+deck-centre midspan point(s) is reported beside it ("peak_midspan_acceleration").
 """
 from __future__ import annotations
 
@@ -19,11 +21,15 @@ from .units import with_unit
 
 
 def deck_accel_indices(basis: ModalBasis) -> np.ndarray:
-    """Point indices of the deck-top lines' node points (segment ends), in line order."""
+    """Point indices of the deck-top lines' evenly spaced points, in line order: element nodes and
+    thirds where the line has cubic points (beam spine), nodes and midpoints otherwise. The peak
+    over points a spacing d apart misses the true peak of a mode with wavenumber k by up to
+    (kd)²/8: 3 % for the 3rd mode of a 20 m span at d = 1 m, 0.3 % at d = ⅓ m."""
     out = []
     for name in ("deck.left", "deck.centre", "deck.right"):
-        seg = basis.lines[name].segments
-        out.append(np.concatenate([seg[:, 0], seg[-1:, 2]]))
+        ln = basis.lines[name]
+        seg = ln.cubic if ln.cubic is not None else ln.segments
+        out.append(np.concatenate([seg[:, :-1].ravel(), seg[-1:, -1]]))
     return np.concatenate(out)
 
 
@@ -39,6 +45,16 @@ def signed_peak(history: np.ndarray) -> np.ndarray:
         return np.zeros(history.shape[1:])
     k = np.argmax(np.abs(history), axis=0)
     return np.take_along_axis(history, k[None], axis=0)[0]
+
+
+def midspan_accel_index(basis: ModalBasis) -> np.ndarray:
+    """Indices into the deck-acceleration points of the deck-centre point nearest each midspan
+    (the x of the ``span<j>.mid.uz`` responses)."""
+    pts = basis.points[deck_accel_indices(basis)]
+    centre = np.abs(pts[:, 1]) < 1e-9
+    cand = np.nonzero(centre)[0]
+    xs = [r.x for n, r in basis.responses.items() if n.endswith(".mid.uz")]
+    return np.array([cand[np.argmin(np.abs(pts[cand, 0] - x))] for x in xs], dtype=int)
 
 
 def response_histories(basis: ModalBasis, names: list[str], q: np.ndarray, forces: np.ndarray,
@@ -58,7 +74,8 @@ class MovingLoadResult:
 
     ``times`` [s]; ``names`` of the responses with their ``dynamic`` and ``static`` histories
     (nt × r, units per response: m, N·m, N); peak |deck acceleration| per deck point [m/s²] with
-    the points' x/y [m]; optional modal coordinates; scalar ``summary``.
+    the points' x/y [m] and the indices ``midspan_points`` of the deck-centre midspan points among
+    them; optional modal coordinates; scalar ``summary``.
     """
 
     case_name: str
@@ -75,6 +92,7 @@ class MovingLoadResult:
     units: list[str] = field(default_factory=list)
     signed_peak_dynamic: np.ndarray | None = None
     signed_peak_static: np.ndarray | None = None
+    midspan_points: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
     accel_history: np.ndarray | None = None
     modal_coordinates: np.ndarray | None = None
     modal_accelerations: np.ndarray | None = None
@@ -87,11 +105,11 @@ class MovingLoadResult:
                        keep: bool, solver: str, qdd: np.ndarray | None = None) -> "MovingLoadResult":
         """Reduce full histories to peaks (and keep the histories if asked)."""
         pts = basis.points[deck_accel_indices(basis)][:, :2]
-        peak_acc = np.max(np.abs(acc), axis=0)
+        peak_acc = np.maximum(acc.max(axis=0), -acc.min(axis=0))      # max |acc| without a temporary
         return cls(case_name=case.name, speed=case.speed, solver=solver, times=t if keep else None,
                    names=names, dynamic=dyn if keep else None, static=static if keep else None,
                    peak_dynamic=np.max(np.abs(dyn), axis=0), peak_static=np.max(np.abs(static), axis=0),
-                   accel_points=pts, peak_accel_per_point=peak_acc,
+                   accel_points=pts, peak_accel_per_point=peak_acc, midspan_points=midspan_accel_index(basis),
                    units=[basis.responses[n].unit for n in names],
                    signed_peak_dynamic=signed_peak(dyn), signed_peak_static=signed_peak(static),
                    accel_history=acc if keep else None, modal_coordinates=q,
@@ -106,8 +124,16 @@ class MovingLoadResult:
 
     @property
     def peak_acceleration(self) -> float:
-        """Largest vertical deck acceleration magnitude [m/s²]."""
+        """Largest vertical deck acceleration magnitude over all deck points [m/s²] (EN 1991-2
+        §6.4.6.5 checks this value)."""
         return float(np.max(self.peak_accel_per_point))
+
+    @property
+    def peak_midspan_acceleration(self) -> float:
+        """Largest vertical acceleration magnitude at the deck-centre midspan point(s) [m/s²]."""
+        if not len(self.midspan_points):
+            return float("nan")
+        return float(np.max(self.peak_accel_per_point[self.midspan_points]))
 
     @property
     def peak_acceleration_x(self) -> float:
@@ -131,11 +157,13 @@ class MovingLoadResult:
     def summary(self) -> dict[str, Any]:
         """Scalar results: signed peaks ``<response>.peak_dynamic_<unit>`` and ``.peak_static_<unit>``
         (the value of largest magnitude: sagging deflection negative, sagging moment positive), DAFs
-        (impact factor I = DAF − 1), peak deck acceleration."""
+        (impact factor I = DAF − 1), peak deck acceleration over the whole deck (and where) and at
+        midspan."""
         out: dict[str, Any] = {"train": self.case_name, "speed_m_s": self.speed,
                                "speed_kmh": self.speed * 3.6, "solver": self.solver,
                                "peak_deck_acceleration_m_s2": self.peak_acceleration,
                                "peak_deck_acceleration_x_m": self.peak_acceleration_x,
+                               "peak_midspan_acceleration_m_s2": self.peak_midspan_acceleration,
                                "wall_s": self.wall_seconds}
         dyn = self.signed_peak_dynamic if self.signed_peak_dynamic is not None else self.peak_dynamic
         stat = self.signed_peak_static if self.signed_peak_static is not None else self.peak_static
