@@ -124,7 +124,7 @@ def test_cone_without_roll_is_exactly_linear(lam):
     np.testing.assert_allclose(T.delta_r, 2 * lam * T.y, atol=1e-9)
     np.testing.assert_allclose(T.delta, math.atan(lam), atol=1e-9)
     assert not T.two_point.any()
-    assert equivalent_conicity(T.y, T.delta_r, 3e-3) == pytest.approx(lam, abs=1e-9)
+    assert equivalent_conicity(T.y, T.delta_r, 3e-3, "regression") == pytest.approx(lam, abs=1e-9)
     assert equivalent_conicity(T.y, T.delta_r, 3e-3, "integration") == pytest.approx(lam, rel=1e-5)
 
 
@@ -233,7 +233,7 @@ def test_manchester_equivalent_conicity():
     0.1–0.2 (data.md §3.3); the regression (Annex C) and integration (Annex B) methods agree within 3 %
     (they linearise differently; measured 0.179 vs 0.177)."""
     T = manchester_table()
-    lr = equivalent_conicity(T.y, T.delta_r, 3e-3)
+    lr = equivalent_conicity(T.y, T.delta_r, 3e-3, "regression")
     li = equivalent_conicity(T.y, T.delta_r, 3e-3, "integration")
     assert 0.1 <= lr <= 0.2 and 0.1 <= li <= 0.2
     assert li == pytest.approx(lr, rel=0.03)
