@@ -97,7 +97,7 @@ def creep_parameters_from_profiles(wheel_load: float, amplitude: float = 3e-3, s
                                    poisson: float = 0.28, flange_stiffness: float = 5e7) -> CreepParameters:
     """Linear creep parameters of new S1002 wheels on 60E1 rails at 1:40 (gauge 1435 mm,
     flange-back 1360 mm, r0 = 0.46 m; ``trainmbs.wheel_rail``): EN 15302 equivalent conicity at
-    ``amplitude`` [m], Kalker f11, f22 from the Hertz ellipse at the centred position under
+    ``amplitude`` [m] (Annex B wavelength method, valid across Δr jumps), Kalker f11, f22 from the Hertz ellipse at the centred position under
     ``wheel_load`` [N], flange clearance where two-point (flange) contact starts. The flange
     stiffness [N/m] stands for the rail's lateral support (fastening + rail bending) [M]. The Hertz
     constant of the pair (local curvatures, data.md §3.1 general Hertz) is returned for the normal
@@ -106,7 +106,7 @@ def creep_parameters_from_profiles(wheel_load: float, amplitude: float = 3e-3, s
     from .wheel_rail import equivalent_conicity, manchester_table
 
     table = manchester_table()
-    lam = equivalent_conicity(table.y, table.delta_r, amplitude)
+    lam = equivalent_conicity(table.y, table.delta_r, amplitude, "integration")
     a, b = table.semi_axes(wheel_load)
     i0 = int(abs(table.y).argmin())
     f11, f22, _, _ = creep_coefficients(float(a[i0, 0]), float(b[i0, 0]), shear_modulus, poisson)

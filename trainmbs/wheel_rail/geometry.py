@@ -2,8 +2,13 @@
 
 For each lateral displacement y of the wheelset (track frame: Y to the LEFT, Z up; zero yaw) the
 wheelset roll φ and axle height z are solved so that the minimum vertical gap between wheel and rail is
-zero on both sides. With zero yaw the contact lies in the axle's vertical plane, where a wheel (a body of
-revolution) is exactly its generating profile, so the 2-D profile search is exact. Vertical-gap minima are
+zero on both sides. Roll convention: φ > 0 lifts the left wheel (right-hand rotation about the forward
+track axis X). The roll is solved, not set to zero, because a rigid wheelset shifted sideways rolls
+until both wheels touch; with zero roll one wheel would lift off its rail and Δr = r_L − r_R
+(and the EN 15302 conicity from it) would not be that of the running wheelset (``roll=False`` keeps the
+unrolled table for checks against cones). With zero yaw the contact lies in the axle's vertical plane,
+where a wheel (a body of revolution) is exactly its generating profile, so the 2-D profile search is
+exact. Vertical-gap minima are
 contact points (equal slopes) when the gap is zero.
 
 Per side (index 0 = left, 1 = right) the table holds the contact point on the wheel (lateral coordinate
