@@ -6,16 +6,18 @@ oscillation is not centred on y = 0; E9 wheel A right / B left), read in place f
 shared reference folder (``TRAINMBS_EXTERNAL_DATA``, default ``/work/shared/reference/external``;
 sources and grids in its README.md). The files hold Δr only, not the standard's tan γ_e, so the
 reference here is an independent solution of EN 15302's definition: the kinematic equation
-y'' = −Δr(y)/(2·e0·r0) (e0 = 0.75 m half contact distance, r0 = 0.46 m, Annex E) integrated in the
-distance travelled with an explicit fixed-step RK4 written below, shot from rest at the left turning
-point, the start point found (regula falsi) so that half the peak-to-peak motion is ŷ; the wavelength
-is twice the distance to the next turning point and tan γ_e = 4π²·e0·r0/λ² (Klingel). The code under
-test instead integrates the first integral by quadrature.
+y'' = −Δr(y)/(2·e0·r0) (e0 = 0.75 m half contact distance, r0 = 0.46 m; tan γ_e does not depend on
+e0·r0) integrated in the distance travelled with an explicit fixed-step RK4 written below, shot from
+rest at the left turning point, the start point found (regula falsi) so that half the peak-to-peak
+motion is ŷ; the wavelength is twice the distance to the next turning point and
+tan γ_e = 4π²·e0·r0/λ² (Klingel). The code under test instead integrates the first integral by
+quadrature.
 
 Tolerance band: EN 15302 Annex F, Δ(tan γ_e) = ±min(0.05, 0.5·tan γ_e) about the reference (as
-quoted by github.com/criogenox/B_ECC-Equivalent-Conicity-Calculation, README, whose published
-Annex E values this code also matches to ≤ 0.0007 for E1–E4 and E6–E9 and ≤ 0.0062 for E5, at all
-amplitudes 1–6 mm that the tables cover; those values are not in the shared data, so not used here).
+quoted in the README of github.com/criogenox/B_ECC-Equivalent-Conicity-Calculation, the source of the
+Δr files). That repository also tabulates the Annex E reference tan γ_e (``data/ben_E*.dat``, not in
+the shared data, so not used here); checked once by hand, the code under test matches them to
+≤ 0.0007 for E1–E4 and E6–E9 and ≤ 0.0062 for E5 at every amplitude 1–6 mm that the Δr tables cover.
 """
 from __future__ import annotations
 
@@ -34,7 +36,7 @@ DATA = Path(os.environ.get("TRAINMBS_EXTERNAL_DATA", "/work/shared/reference/ext
 #: lateral grid [mm] of each case (first, last point; 0.1 mm step), from the data folder's README
 GRIDS = {"E1": (-6.8, 6.8), "E2": (-6.8, 6.8), "E3": (-6.8, 6.8), "E4": (-7.1, 7.1), "E5": (-6.8, 6.8),
          "E6": (-6.9, 6.8), "E7": (-6.8, 6.7), "E8": (-7.1, 7.0), "E9": (-6.8, 6.8)}
-E0, R0 = 0.75, 0.46                      # m, EN 15302 Annex E (1500 mm contact distance, 920 mm wheels)
+E0, R0 = 0.75, 0.46                      # m: half contact distance, 920 mm wheels (tan γ_e independent of both)
 AMPLITUDES = np.round(np.arange(1.0, 6.0001, 0.1), 1) * 1e-3      # m
 
 
@@ -128,11 +130,13 @@ def _reference(name: str) -> tuple[np.ndarray, np.ndarray]:
 def test_integration_within_en15302_band(name):
     """The default method (Annex B, nonlinear integration about the oscillation's own centre) is within
     the Annex F band of the independent reference at every amplitude 1–6 mm (0.1 mm steps) and, as
-    both solve the same equation, within 2e-5 of it (measured ≤ 2e-6: RK4 step 2 mm; near the jumps a
+    both solve the same equation, within 2e-5 of it (measured ≤ 3e-6: RK4 step 2 mm; near the jumps a
     1 nm amplitude error moves tan γ_e by 1e-6); Δr ≡ 0 over the cycle (E4, ŷ ≤ 1.7 mm) gives 0;
     where the cycle leaves the table (E5 from 5.5 mm, E6 from 5.7, E7 from 5.2: the shifted centre
-    needs Δr beyond ±6.8 mm) a DefinitionError names the amplitude. Fails on the old code: E2 3.0 mm
-    by the regression default (+56 %), E5–E8 by the integration about y = 0, E4 ŷ ≤ 1.7 mm (error)."""
+    needs Δr beyond ±6.8 mm) a DefinitionError names the amplitude. Fails on the old code: its
+    regression default leaves the band at E2 3.0 mm (+57 %), E3 2.6 mm (+71 %), E4 1.8 mm (+118 %);
+    its integration about y = 0 puts E5 6 of 45 amplitudes outside the band and raises at 13 more
+    (E6 28 + 13 of 47, E7 18 + 17 of 42, E8 17 + 11 of 51), and gets E4 ŷ ≤ 1.7 mm wrong or raises."""
     y, dr = _case(name)
     ref, _ = _reference(name)
     assert np.isfinite(ref[AMPLITUDES <= 5.0e-3 + 1e-9]).all()
@@ -161,8 +165,8 @@ def test_regression_about_own_centre(name):
     (28–50 of the 51 amplitudes per case; measured: all points outside the band have a jump within
     0.3 mm). With a jump there it can leave the band (a harmonic linearisation overweights the
     extremes of the cycle: E2 3.0 mm +57 %, E4 1.8 mm +118 %), hence the default and the creep model
-    use the integration. Fails on the old code (regression about y = 0) for the asymmetric pairs
-    (E5: 42 of 51 amplitudes outside the band, E6 33, E7 39)."""
+    use the integration. Fails on the old code (regression about y = 0) for the pairs not centred on
+    y = 0 (outside the band: E5 38 of 45 amplitudes, E6 30 of 47, E7 31 of 42, E8 18 of 51, E9 3 of 51)."""
     y, dr = _case(name)
     ref, start = _reference(name)
     checked = 0
