@@ -3,7 +3,7 @@
 Data: the nine Annex E rolling-radius-difference functions Δr [mm] on a 0.1 mm grid (E1–E4 wheels A, B,
 H, I on rail A; E5–E8 the same with one wheel 918 mm instead of 920 mm, so Δr(0) ≈ 1 mm and the
 oscillation is not centred on y = 0; E9 wheel A right / B left), read in place from the project's
-shared reference folder (``TRAINMBS_EXTERNAL_DATA``, default ``/work/shared/reference/external``;
+shared reference folder (``TRAINMBS_EXTERNAL_DATA``, default ``../shared/reference/external`` beside the checkout;
 sources and grids in its README.md). The files hold Δr only, not the standard's tan γ_e, so the
 reference here is an independent solution of EN 15302's definition: the kinematic equation
 y'' = −Δr(y)/(2·e0·r0) (e0 = 0.75 m half contact distance, r0 = 0.46 m; tan γ_e does not depend on
@@ -32,7 +32,9 @@ import pytest
 from bridges.errors import DefinitionError
 from trainmbs.wheel_rail import equivalent_conicity
 
-DATA = Path(os.environ.get("TRAINMBS_EXTERNAL_DATA", "/work/shared/reference/external")) / "en15302"
+#: the project's shared reference folder sits beside the checkout (``../shared``), also in CI
+_BESIDE = Path(__file__).resolve().parents[2] / "shared" / "reference" / "external"
+DATA = Path(os.environ.get("TRAINMBS_EXTERNAL_DATA", str(_BESIDE))) / "en15302"
 #: lateral grid [mm] of each case (first, last point; 0.1 mm step), from the data folder's README
 GRIDS = {"E1": (-6.8, 6.8), "E2": (-6.8, 6.8), "E3": (-6.8, 6.8), "E4": (-7.1, 7.1), "E5": (-6.8, 6.8),
          "E6": (-6.9, 6.8), "E7": (-6.8, 6.7), "E8": (-7.1, 7.0), "E9": (-6.8, 6.8)}
