@@ -15,7 +15,7 @@ import exudyn.itemInterface as eii
 import numpy as np
 
 from .errors import SolverError
-from .ffrf import add_bridge
+from .ffrf import SOLVER_FAILURES, add_bridge
 from .modal_basis import ModalBasis
 from .moving_contact import MovingRailPoint
 from .moving_loads import MovingLoadCase, track_lines, train_modal_forces, train_static
@@ -72,7 +72,17 @@ def solve_exudyn(basis: ModalBasis, case: MovingLoadCase, keep_histories: bool =
         pools.append((line, slots))
     half = 0.5 * np.asarray(case.loads, float)
 
+    failure: list[BaseException] = []
+
     def pre_step(mbs: exu.MainSystem, t: float) -> bool:
+        try:
+            move(t)
+        except BaseException as exc:            # a bug or Ctrl-C: stop here, raised again below
+            failure.append(exc)
+            return False
+        return True
+
+    def move(t: float) -> None:
         s_all = v * t - pos                         # t is the END of the step (exudyn notes §2)
         for line, slots in pools:
             on = (s_all >= line.start) & (s_all <= line.end)
@@ -93,7 +103,6 @@ def solve_exudyn(basis: ModalBasis, case: MovingLoadCase, keep_histories: bool =
         step[0] += 1
         if progress is not None and step[0] % every == 0:
             progress(t, end)
-        return True
 
     mbs.SetPreStepUserFunction(pre_step)
     s_q = mbs.AddSensor(eii.SensorNode(nodeNumber=body.modal_node, outputVariableType=exu.OutputVariableType.Coordinates,
@@ -103,11 +112,11 @@ def solve_exudyn(basis: ModalBasis, case: MovingLoadCase, keep_histories: bool =
     mbs.Assemble()
     settings = simulation_settings(dt, end, spectral_radius)
     try:
-        ok = exu.SolveDynamic(mbs, settings, showHints=False, showCausingItems=False)
-    except Exception as exc:  # Exudyn raises on Newton failure
-        raise SolverError(mbs.systemData.GetTime(), f"Exudyn: {exc}") from exc
-    if not ok:
-        raise SolverError(mbs.systemData.GetTime(), "Newton iterations did not converge (step too large?)")
+        exu.SolveDynamic(mbs, settings, showHints=False, showCausingItems=False)
+    except SOLVER_FAILURES as exc:              # Newton failure, step below the minimum, singular matrix
+        raise SolverError(mbs.systemData.GetTime(), f"Exudyn: {str(exc).splitlines()[0]} (step too large?)") from exc
+    if failure:
+        raise failure[0]
     qh = mbs.GetSensorStoredData(s_q)
     ah = mbs.GetSensorStoredData(s_a)
     # drop duplicated time rows (the initial state may be written twice)

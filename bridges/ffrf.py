@@ -16,6 +16,11 @@ from exudyn.rigidBodyUtilities import GetRigidBodyNode
 
 from .modal_basis import ModalBasis
 
+#: what Exudyn raises when the integration itself fails (Newton divergence, step size below the
+#: minimum, singular system matrix, arithmetic trouble); anything else raised by a solve (e.g. its
+#: ModelError around an exception in a user function) is a model or code error and propagates
+SOLVER_FAILURES = (exu.SolverError, exu.ExudynArithmeticError)
+
 
 @dataclass(frozen=True)
 class BridgeBody:

@@ -58,3 +58,43 @@ def test_corrupt_cache_file_is_rebuilt():
     path.write_bytes(b"not an npz")
     _, hit = cached(BASE, build)
     assert not hit and len(calls) == 2
+
+
+def _damage_and_reload(damage):
+    """Build and cache BASE, damage its entry with ``damage(bytes) -> bytes``, load again: the
+    entry must be a miss (rebuilt, not an exception), and the next load a hit again."""
+    build, calls = counting_builder()
+    a, _ = cached(BASE, build)
+    path = cache_dir() / f"{definition_key(BASE)}.npz"
+    path.write_bytes(damage(path.read_bytes()))
+    b, hit = cached(BASE, build)
+    assert not hit and len(calls) == 2
+    assert np.array_equal(a.shapes, b.shapes)
+    _, hit = cached(BASE, build)                    # the rebuilt entry was written back intact
+    assert hit and len(calls) == 2
+    assert not list(cache_dir().glob("*.tmp"))      # no temporary file left beside it
+
+
+@pytest.mark.parametrize("keep", [0.0, 0.01, 0.5, 0.99])
+def test_truncated_or_empty_cache_entry_is_rebuilt(keep):
+    """A cache write cut short (full disk, killed process): empty or truncated files; before the fix
+    these raised BadZipFile/EOFError on every later run."""
+    _damage_and_reload(lambda data: data[:int(keep * len(data))])
+
+
+def test_bit_flipped_cache_entries_are_rebuilt():
+    """Single-bit flips all over the file (40 places spread over it): each is a miss or — for the few header
+    bytes no checksum covers (timestamps, local-header copies) — a hit with the intact basis; never
+    an exception, never a different basis."""
+    build, calls = counting_builder()
+    good, _ = cached(BASE, build)
+    path = cache_dir() / f"{definition_key(BASE)}.npz"
+    data = path.read_bytes()
+    for pos in range(13, len(data), len(data) // 40):
+        flipped = bytearray(data)
+        flipped[pos] ^= 1 << (pos % 8)
+        path.write_bytes(bytes(flipped))
+        basis, hit = cached(BASE, build)
+        assert np.array_equal(basis.shapes, good.shapes) and np.array_equal(basis.frequencies, good.frequencies)
+        if not hit:
+            assert path.read_bytes() != bytes(flipped)      # rebuilt and written back

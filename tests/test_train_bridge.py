@@ -155,9 +155,11 @@ def test_train_input_errors_name_the_field():
 
 
 def test_solver_failure_keeps_results_and_reports_time(tmp_path, monkeypatch):
-    """A failure mid-run (here an exception raised from the step function at t ≈ 0.05 s, as
-    Exudyn raises on Newton divergence) stops the run with the simulated time; the files up to then
-    are written."""
+    """A failure mid-run (here Exudyn's SolverError raised from the step function at t ≈ 0.05 s,
+    as Exudyn raises on Newton divergence; any other exception there is a bug and propagates, see
+    test_failures.py) stops the run with the simulated time; the files up to then are written."""
+    import exudyn as exu
+
     import trainmbs.assembly as asm
     from trainmbs.runner import run_trains
     p = tmp_path / "s.toml"
@@ -167,7 +169,7 @@ def test_solver_failure_keeps_results_and_reports_time(tmp_path, monkeypatch):
     def poisoned(self, t):
         original(self, t)
         if not self.static and t > 0.05:
-            raise RuntimeError("injected divergence")
+            raise exu.SolverError("injected divergence")
 
     monkeypatch.setattr(asm.Model, "move", poisoned)
     with pytest.raises(SolverError) as exc:

@@ -17,7 +17,7 @@ import exudyn.itemInterface as eii
 import numpy as np
 
 from bridges.errors import SolverError
-from bridges.ffrf import BridgeBody, add_bridge
+from bridges.ffrf import SOLVER_FAILURES, BridgeBody, add_bridge
 from bridges.modal_basis import Line, ModalBasis
 from bridges.moving_contact import MovingRailPoint
 
@@ -316,7 +316,9 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
             model.move(t)
             if model.step_hook is not None and not model.static:
                 model.step_hook(t)
-        except Exception as exc:  # stop the solver cleanly and report the cause
+        except BaseException as exc:
+            # stop the solver cleanly at this step; simulate() decides: a derailment verdict, a
+            # solver failure, an interruption — or a programming error, raised again there
             model.step_error = exc
             return False
         return True
@@ -396,10 +398,11 @@ def static_equilibrium(model: Model, settings: exu.SimulationSettings | None = N
         segments = _static_segments(model)
         try:
             ok = exu.SolveStatic(mbs, ss, showHints=False, showCausingItems=False)
-        except Exception as exc:
-            raise SolverError(0.0, f"static equilibrium failed: {exc}") from exc
+        except SOLVER_FAILURES as exc:
+            raise SolverError(0.0, f"static equilibrium failed: {str(exc).splitlines()[0]}"
+                                   f" — {unsettled(model)}") from exc
         if not ok:
-            raise SolverError(0.0, "static equilibrium did not converge")
+            raise SolverError(0.0, f"static equilibrium did not converge — {unsettled(model)}")
         if model.profile is None:
             break
         q = np.array(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Current))

@@ -188,19 +188,22 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; exit codes: 0 ok, 2 bad input, 3 solver failure."""
+    """Entry point; exit codes: 0 ok, 2 bad input, 3 solver failure, 130/143 interrupted by
+    SIGINT (Ctrl-C) / SIGTERM (128 + signal number; the results up to then are written)."""
+    from bridges.interrupt import Interrupted, SignalStop
     args = parser().parse_args(argv)
     try:
-        return int(args.func(args))
+        with SignalStop():
+            return int(args.func(args))
     except DefinitionError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except SolverError as exc:
         print(f"solver error: {exc}", file=sys.stderr)
         return 3
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        print(f"interrupted ({exc})" if isinstance(exc, Interrupted) else "interrupted", file=sys.stderr)
+        return exc.exit_code if isinstance(exc, Interrupted) else 130
 
 
 if __name__ == "__main__":

@@ -8,9 +8,11 @@ The CLI is a thin layer over these functions, so everything it does is available
 from __future__ import annotations
 
 import json
+import os
 import time
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 import numpy as np
 import pandas as pd
@@ -25,13 +27,26 @@ from bridges.schema import to_mapping
 from .scenario import Scenario, load_scenario
 
 
+@contextmanager
+def atomic(path: Path) -> Iterator[Path]:
+    """A temporary name beside ``path`` to write to; renamed to ``path`` when the block succeeds, so
+    a reader (or a killed run) never leaves a half-written result file."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
 def write_table(frame: pd.DataFrame, out: Path, stem: str, fmt: str) -> Path:
     """Write ``frame`` as ``stem``.parquet or .csv in ``out``."""
     path = out / f"{stem}.{fmt}"
-    if fmt == "parquet":
-        frame.to_parquet(path, index=False)
-    else:
-        frame.to_csv(path, index=False)
+    with atomic(path) as tmp:
+        if fmt == "parquet":
+            frame.to_parquet(tmp, index=False)
+        else:
+            frame.to_csv(tmp, index=False)
     return path
 
 
@@ -43,7 +58,8 @@ def write_json(data: dict[str, Any], path: Path) -> Path:
         if isinstance(o, np.ndarray):
             return o.tolist()
         return str(o)
-    path.write_text(json.dumps(data, indent=2, default=default))
+    with atomic(path) as tmp:
+        tmp.write_text(json.dumps(data, indent=2, default=default))
     return path
 
 
@@ -155,6 +171,7 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
     integration, recording; writes summary.json, timeseries.nc and recording.rrd (also when the
     solver stops early — then :class:`bridges.SolverError` is raised after the files are written)."""
     from bridges.errors import SolverError
+    from bridges.interrupt import Interrupted, SignalStop
 
     from viz.recorder import RunRecorder
 
@@ -183,8 +200,30 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
     t_assembly = time.perf_counter() - t0
     scene, deck_shapes = build_scene(model)
     rec_path = out / "recording.rrd" if sc.output.recording else None
-    with RunRecorder(rec_path, scene, rate_hz=sc.solver.recording_rate, deck_scale=sc.output.deck_scale,
-                     spawn=spawn, connect=connect) as rec:
+
+    def write(raw) -> dict[str, Any]:
+        """summary.json and timeseries.nc of the histories ``raw`` (also the partial ones of a flush)."""
+        summary, ds = analyse(model, raw, end)
+        with atomic(out / "timeseries.nc") as tmp:
+            ds.to_netcdf(tmp, engine="h5netcdf")
+        summary = {"scenario": sc.name, "bridge": sc.bridge.name,
+                   "trains": [{"cars": [c.name for c in tr.cars], "track": tr.track, "direction": tr.direction,
+                               "speed_km_h": float(tr.profile.speed * 3.6), "profile": tr.profile.kind}
+                              for tr in trains],
+                   "frequencies_hz": [float(f) for f in basis.frequencies], "modes": basis.n_modes,
+                   "basis_build_seconds": t_build, "assembly_seconds": t_assembly, **summary,
+                   "earthquake": ({"kind": sc.earthquake.kind, "start_s": drive.t_start,
+                                   "pga_m_s2": [float(v) for v in drive.pga]}
+                                  if drive is not None else {"kind": "none"}),
+                   "irregularity": {"kind": sc.irregularity.kind, "spectrum": sc.irregularity.spectrum,
+                                    "files": [f"irregularity_track{k}.csv" for k in profiles]},
+                   "files": {"timeseries": "timeseries.nc", **({"recording": "recording.rrd"} if rec_path else {})},
+                   "variables": {k: dict(v.attrs) for k, v in ds.data_vars.items()}}
+        write_json(summary, out / "summary.json")
+        return summary
+
+    with SignalStop() as stop, RunRecorder(rec_path, scene, rate_hz=sc.solver.recording_rate,
+                                           deck_scale=sc.output.deck_scale, spawn=spawn, connect=connect) as rec:
         reader = FrameReader(model, deck_shapes)
 
         def on_frame(t: float) -> None:
@@ -192,25 +231,17 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
             if rec.wants(t_state):
                 rec.frame(t_state, *reader.read())
 
-        raw = simulate(model, end, sc.solver, progress=progress, on_frame=on_frame if rec.enabled else None)
-    summary, ds = analyse(model, raw, end)
-    ds.to_netcdf(out / "timeseries.nc", engine="h5netcdf")
-    summary = {"scenario": sc.name, "bridge": sc.bridge.name,
-               "trains": [{"cars": [c.name for c in tr.cars], "track": tr.track, "direction": tr.direction,
-                           "speed_km_h": float(tr.profile.speed * 3.6), "profile": tr.profile.kind}
-                          for tr in trains],
-               "frequencies_hz": [float(f) for f in basis.frequencies], "modes": basis.n_modes,
-               "basis_build_seconds": t_build, "assembly_seconds": t_assembly, **summary,
-               "earthquake": ({"kind": sc.earthquake.kind, "start_s": drive.t_start,
-                               "pga_m_s2": [float(v) for v in drive.pga]}
-                              if drive is not None else {"kind": "none"}),
-               "irregularity": {"kind": sc.irregularity.kind, "spectrum": sc.irregularity.spectrum,
-                                "files": [f"irregularity_track{k}.csv" for k in profiles]},
-               "files": {"timeseries": "timeseries.nc", **({"recording": "recording.rrd"} if rec_path else {})},
-               "variables": {k: dict(v.attrs) for k, v in ds.data_vars.items()}}
-    write_json(summary, out / "summary.json")
+        def on_flush(part) -> None:                    # what a killed run leaves behind
+            write(part)
+            rec.sync()
+
+        raw = simulate(model, end, sc.solver, progress=progress, on_frame=on_frame if rec.enabled else None,
+                       stop=stop, on_flush=on_flush, flush_interval=sc.output.flush_interval)
+    summary = write(raw)
     if raw.status == "stopped":
         raise SolverError(raw.stop_time, f"{raw.cause}; results up to then are in {out}")
+    if raw.status == "interrupted":
+        raise Interrupted(stop.signum)
     return summary
 
 

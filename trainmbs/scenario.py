@@ -148,13 +148,17 @@ class RunSettings:
 class Output:
     """Result files: table ``format`` "parquet" or "csv"; ``plots`` on/off; ``points``: deck-top
     points (x, y) [m] whose vertical displacement and acceleration histories go into the table;
-    ``recording`` (rerun .rrd of train runs) with the deck drawn ``deck_scale`` times deformed."""
+    ``recording`` (rerun .rrd of train runs) with the deck drawn ``deck_scale`` times deformed;
+    ``flush_interval`` [s of simulated time]: a train run rewrites summary.json (status "running")
+    and timeseries.nc and flushes the recording this often, so a killed run keeps its results up to
+    the last flush."""
 
     format: Literal["parquet", "csv"] = "parquet"
     plots: bool = True
     points: tuple[tuple[float, float], ...] = ()
     recording: bool = True
     deck_scale: float = spec(100.0, gt=0)
+    flush_interval: float = spec(1.0, unit="s", gt=0)
 
     def __post_init__(self) -> None:
         check(self)

@@ -8,7 +8,10 @@ histories up to then are returned (and written by the runner) all the same.
 """
 from __future__ import annotations
 
+import math
+import signal
 import time
+from contextlib import nullcontext
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -16,9 +19,13 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
 
+from bridges.errors import SolverError
+from bridges.ffrf import SOLVER_FAILURES
+from bridges.interrupt import Interrupted, SignalStop
 from bridges.schema import check, spec
 
 from .assembly import Model
+from .vehicle_types import GRAVITY
 
 
 @dataclass(frozen=True)
@@ -187,23 +194,38 @@ def _collect(model: Model, sensors: dict) -> RawHistories:
 
 def simulate(model: Model, end_time: float, settings: SolverSettings,
              progress: Callable[[float, float], None] | None = None,
-             on_frame: Callable[[float], None] | None = None) -> RawHistories:
-    """Integrate from the (static-equilibrium) initial state to ``end_time`` [s]."""
+             on_frame: Callable[[float], None] | None = None, stop: SignalStop | None = None,
+             on_flush: Callable[[RawHistories], None] | None = None, flush_interval: float = 1.0) -> RawHistories:
+    """Integrate from the (static-equilibrium) initial state to ``end_time`` [s].
+
+    ``stop``: SIGINT/SIGTERM end the run at the next step with status "interrupted" (the caller
+    raises :class:`bridges.interrupt.Interrupted` after writing the results). ``on_flush`` receives
+    the histories so far (status "running") every ``flush_interval`` simulated seconds, so a killed
+    process leaves results up to its last flush. An exception of the model code itself (a bug, not
+    solver trouble) propagates with its traceback."""
     mbs = model.mbs
     sensors = _sensors(model)
     mbs.Assemble()
     es = settings.exudyn(end_time)
     steps = [0]
     every = max(1, int(end_time / settings.step / 200))
+    next_flush = [flush_interval]
 
     derailed: dict = {}
 
     def hook(t: float) -> None:
         steps[0] += 1
+        if stop is not None:
+            stop.check()
         if progress is not None and steps[0] % every == 0:
             progress(t, end_time)
         if on_frame is not None:
             on_frame(t)
+        if on_flush is not None and t >= next_flush[0]:
+            next_flush[0] += flush_interval
+            part = _collect(model, sensors)
+            part.status, part.stop_time = "running", float(part.t[-1]) if len(part.t) else 0.0
+            on_flush(part)
         if model.profile is not None:
             # profile contact: every wheel's position relative to its rail from the last update
             prof = model.profile
@@ -227,50 +249,113 @@ def simulate(model: Model, end_time: float, settings: SolverSettings,
 
     model.step_hook = hook
     t0 = time.perf_counter()
-    status, cause, stop = "completed", "", float(es.timeIntegration.endTime)
+    status, cause, stop_time = "completed", "", float(es.timeIntegration.endTime)
     try:
-        ok = exu.SolveDynamic(mbs, es, showHints=False, showCausingItems=False)
-        if not ok:
-            status, cause = "stopped", "Newton iterations did not converge"
-    except Exception as exc:  # Exudyn raises its SolverError on Newton failure
+        with stop.deferred() if stop is not None else nullcontext():
+            exu.SolveDynamic(mbs, es, showHints=False, showCausingItems=False)
+    except SOLVER_FAILURES as exc:          # Newton failure, step below the minimum, singular matrix
         status, cause = "stopped", f"{type(exc).__name__}: {exc}".splitlines()[0]
+    finally:
+        model.step_hook = None
     wall = time.perf_counter() - t0
-    model.step_hook = None
-    if isinstance(model.step_error, Derailment):
-        status, cause = "derailed", str(model.step_error)
-        model.step_error = None
-    elif model.step_error is not None:
-        status, cause = "stopped", f"{type(model.step_error).__name__}: {model.step_error}"
-    elif status != "completed" and mbs.systemData.GetTime() >= es.timeIntegration.endTime - 0.5 * settings.step:
-        status = "completed"
+    err, model.step_error = model.step_error, None
+    if isinstance(err, Derailment):
+        status, cause = "derailed", str(err)
+    elif isinstance(err, SolverError):
+        status, cause = "stopped", err.cause
+    elif isinstance(err, SOLVER_FAILURES):      # solver trouble raised from the step code
+        status, cause = "stopped", f"{type(err).__name__}: {err}".splitlines()[0]
+    elif isinstance(err, Interrupted):
+        status, cause = "interrupted", f"interrupted by {signal.Signals(err.signum).name}"
+    elif err is not None:
+        raise err                           # a programming error in the step code: its traceback
     raw = _collect(model, sensors)
     if status == "derailed":
-        stop = derailed["time"]
+        stop_time = derailed["time"]
         raw.cause = cause
         raw.extra["derailment"] = derailed
-    elif status == "stopped":
-        stop = float(mbs.systemData.GetTime())
-        raw.cause = cause if model.step_error is not None else _likely_cause(raw, cause)
+    elif status in ("stopped", "interrupted"):
+        stop_time = float(mbs.systemData.GetTime())
+        raw.cause = cause if err is not None else _likely_cause(raw, cause)
     bad = ~np.isfinite(raw.Q).all(axis=1)
     if raw.q is not None:
         bad |= ~np.isfinite(raw.q).all(axis=1)
     if np.any(bad):
         k = int(np.argmax(bad))
-        status, stop = "stopped", float(raw.t[k])
+        status, stop_time = "stopped", float(raw.t[k])
         raw.cause = raw.cause or "non-finite state (NaN)"
         raw = _truncate(raw, k)
     if status == "derailed":
         # the histories end before the state in which the wheel was found off the rail: a wheel
         # thrown off within one step leaves forces there that belong to no physical state
         # (the step hook sees at time t the state reached at t − h)
-        raw = _truncate(raw, int(np.searchsorted(raw.t, stop - settings.step * (1 + 1e-6), side="left")))
-    raw.status, raw.stop_time, raw.wall_seconds = status, stop, wall
+        raw = _truncate(raw, int(np.searchsorted(raw.t, stop_time - settings.step * (1 + 1e-6), side="left")))
+    blowup = _numerical_blowup(model, raw, settings, status)
+    if blowup:
+        status, raw.cause = "stopped", blowup
+        stop_time = float(raw.t[-1]) if len(raw.t) else 0.0
+        raw.extra.pop("derailment", None)
+    raw.status, raw.stop_time, raw.wall_seconds = status, stop_time, wall
     raw.steps = steps[0]
     return raw
 
 
 class Derailment(RuntimeError):
     """A wheel lifted above the derailment limit: the run ends with that verdict."""
+
+
+#: largest contact-frequency × step product a wheel lift-off or derailment is trusted at: a contact
+#: oscillation must span at least two steps (Nyquist), i.e. ω_c·h ≤ π
+CONTACT_RESOLUTION = math.pi
+#: a wheel this far above its rail [m] is no physical state of a railway vehicle (numerical blow-up)
+ABSURD_LIFT = 1.0
+
+
+def contact_resolution(model: Model, step: float) -> tuple[float, str]:
+    """Largest ω_c·h [-] over the cars and the car it belongs to: ω_c = √(k/m) of the unsprung mass
+    per wheel m on the Hertz contact linearised at the static wheel load Q, k = dQ/dδ = 1.5 C^(2/3)
+    Q^(1/3) for Q = C δ^1.5 (Yang–Yau–Wu §8.2 contact spring), h the time step [s]."""
+    worst, name = 0.0, ""
+    for car in (c for cars in model.cars for c in cars):
+        v = car.vehicle
+        if not car.contacts or car.contacts[0].law.kind != "hertz":
+            continue
+        m = 0.5 * v.wheelset.mass if v.kind in ("car_2d", "car_3d") else v.unsprung_mass
+        if m <= 0:
+            continue
+        q = v.total_mass * GRAVITY / len(car.contacts)
+        c = car.contacts[0].law.stiffness
+        wh = math.sqrt(1.5 * c ** (2 / 3) * q ** (1 / 3) / m) * step
+        if wh > worst:
+            worst, name = wh, car.name
+    return worst, name
+
+
+def _numerical_blowup(model: Model, raw: RawHistories, settings: SolverSettings, status: str) -> str:
+    """Why a run's wheel lift-off or derailment is no physical result ('' when it is one): a wheel
+    absurdly far off its rail, or wheels lifting off while the step does not resolve the wheel–rail
+    contact oscillation (ω_c·h > π). Derailment is a verdict only when the states before it are
+    physical; otherwise the run is a solver blow-up."""
+    if not len(raw.t) or raw.gap.size == 0:
+        return ""
+    off = np.any(raw.Q <= 0.0, axis=1)
+    lift = np.nan_to_num(np.max(raw.gap, axis=1), nan=np.inf)
+    if np.any(lift > ABSURD_LIFT):
+        k = int(np.argmax(lift > ABSURD_LIFT))
+        return (f"numerical blow-up at t = {raw.t[k]:.3f} s: a wheel {lift[k]:.3g} m above its rail is no "
+                f"physical state — likely cause: step too large for the contact stiffness (try a smaller "
+                f"[solver].step)")
+    if status != "derailed" and not np.any(off):
+        return ""
+    wh, car = contact_resolution(model, settings.step)
+    if wh <= CONTACT_RESOLUTION:
+        return ""
+    t_off = float(raw.t[int(np.argmax(off))]) if np.any(off) else raw.stop_time
+    h_max = settings.step * CONTACT_RESOLUTION / wh
+    return (f"numerical blow-up from t = {t_off:.3f} s (wheels lifting off{', then a derailment' if status == 'derailed' else ''}): "
+            f"likely cause: step {settings.step:g} s too large for the wheel–rail contact stiffness — "
+            f"the contact period of {car} is {2e3 * math.pi * settings.step / wh:.2f} ms, ω·h = {wh:.1f} > π; "
+            f"use [solver].step ≤ {h_max:.2g} s")
 
 
 def _likely_cause(raw: RawHistories, message: str) -> str:

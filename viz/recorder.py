@@ -351,6 +351,14 @@ class RunRecorder:
         for g, buf in zip(self._groups, S):
             rec.send_columns(f"series/{g}", indexes=[tc], columns=rr.Scalars.columns(scalars=buf[:n]))
 
+    def sync(self) -> None:
+        """Send the buffered frames and wait until the sinks have them (written to the file), so
+        a process killed later leaves a readable recording up to now (without its footer)."""
+        if not self.enabled or self._closed:
+            return
+        self.flush()
+        self._rec.flush()
+
     def close(self) -> None:
         """Flush the pending frames and close every sink (writes the .rrd footer). Idempotent."""
         if self._closed:

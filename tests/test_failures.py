@@ -1,0 +1,193 @@
+"""Failure handling (issues 11.3, 12.3): programming errors are tracebacks, not solver failures;
+Ctrl-C / SIGTERM stop a run with its results written; a killed run keeps what it flushed; a
+numerical blow-up is a solver failure, not a derailment; one run per output folder."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bridges import SolverError
+
+ROOT = Path(__file__).resolve().parents[1]
+CLI = [sys.executable, "-c", "import sys; from trainmbs.cli import main; sys.exit(main())"]
+
+TINY = """
+name = "tiny"
+[bridge]
+spans = [20.0]
+[bridge.section]
+width = 4.0
+height = 1.6
+[bridge.modes]
+count = 4
+[[trains]]
+cars = ["ICE3-TRAILER"]
+speed_kmh = {speed}
+[run]
+duration = {duration}
+[solver]
+step = {step}
+spectral_radius = {rho}
+[output]
+recording = true
+flush_interval = 0.25
+{extra}
+"""
+
+
+def tiny(tmp_path, duration=0.3, speed=100.0, step=0.001, rho=0.8, extra="", name="s.toml"):
+    p = tmp_path / name
+    p.write_text(TINY.format(duration=duration, speed=speed, step=step, rho=rho, extra=extra))
+    return p
+
+
+def launch(*args):
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "RERUN_STRICT": "0"}
+    return subprocess.Popen(CLI + [str(a) for a in args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            env=env, text=True)
+
+
+def wait_for_flush(proc, out, t_min, timeout=120.0):
+    """Wait until the running process has flushed results up to at least ``t_min`` simulated
+    seconds (summary.json with status "running"); the summary or None."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end and proc.poll() is None:
+        try:
+            s = json.loads((out / "summary.json").read_text())
+            if s.get("status") == "running" and s["simulated_seconds"] >= t_min:
+                return s
+        except (OSError, ValueError):
+            pass
+        time.sleep(0.05)
+    return None
+
+
+# ------------------------------------------------------------------ 1: bugs are not solver failures
+def test_a_bug_in_the_step_code_is_a_traceback_not_a_solver_stop(tmp_path, monkeypatch):
+    """A KeyError raised in the step hook's code (here in Model.move after 0.05 s) reaches the
+    caller as that KeyError; it was reported as "solver stopped" (SolverError, exit 3) before."""
+    import trainmbs.assembly as asm
+    from trainmbs.runner import run_trains
+    original = asm.Model.move
+
+    def buggy(self, t):
+        original(self, t)
+        if not self.static and t > 0.05:
+            {}["missing"]
+
+    monkeypatch.setattr(asm.Model, "move", buggy)
+    with pytest.raises(KeyError, match="missing"):
+        run_trains(tiny(tmp_path), tmp_path / "out")
+
+
+def test_a_bug_in_the_exudyn_moving_load_step_is_a_traceback(monkeypatch):
+    """The same for the moving-force solver: an AttributeError in the contact-point update was
+    turned into SolverError("Exudyn: ...") by the blanket except around the solve."""
+    from bridges import BridgeDefinition, ModeSelection, Section, build_basis
+    from bridges import moving_contact
+    from bridges.exudyn_solver import solve_exudyn
+    from bridges.moving_loads import MovingLoadCase
+    basis = build_basis(BridgeDefinition(spans=(12.0,), modes=ModeSelection(count=2),
+                                         section=Section(width=4.0, height=1.2)))
+
+    def broken(self, s):
+        return self.no_such_attribute
+
+    monkeypatch.setattr(moving_contact.MovingRailPoint, "update", broken)
+    with pytest.raises(AttributeError, match="no_such_attribute"):
+        solve_exudyn(basis, MovingLoadCase([0.0], [1e5], 50.0, tail=0.1))
+
+
+# ------------------------------------------------------------------ 2: Ctrl-C and SIGTERM
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_signal_stops_the_run_with_results_written(tmp_path, sig, code):
+    """SIGINT/SIGTERM during the integration of a 30 s run: the process exits within seconds with
+    130/143, summary.json says "interrupted" at the time reached, the time series ends there and
+    the recording is closed (its footer written: the store schema is readable). Before, the signal
+    was swallowed by the solver and the run went on (and no flush ever showed status "running")."""
+    import xarray as xr
+    from rerun.chunk import RrdReader
+    out = tmp_path / "out"
+    proc = launch("run", tiny(tmp_path, duration=30.0, speed=36.0), "--out", out)
+    try:
+        assert wait_for_flush(proc, out, 0.5) is not None, proc.stderr.read() if proc.poll() is not None else ""
+        proc.send_signal(sig)
+        t0 = time.monotonic()
+        rc = proc.wait(timeout=30)
+        waited = time.monotonic() - t0
+    finally:
+        proc.kill()
+    err = proc.stderr.read()
+    assert rc == code, err
+    # stopping means: next step, then writing the files (the 2-core test box is shared: 5 s bound)
+    assert waited < 5.0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "interrupted" and 0.5 <= s["stop_time_s"] < 25.0
+    assert signal.Signals(sig).name in s["stop_cause"]
+    with xr.open_dataset(out / "timeseries.nc", engine="h5netcdf") as ds:
+        assert abs(float(ds["time"][-1]) - s["stop_time_s"]) < 0.05
+    reader = RrdReader(str(out / "recording.rrd"))
+    assert reader.store().schema().column_names()
+    assert "interrupted" in err
+
+
+# ------------------------------------------------------------------ 3: SIGKILL keeps the flushed results
+def test_killed_run_keeps_results_up_to_the_last_flush(tmp_path):
+    """kill -9 after the run has flushed ≥ 1 s (flush_interval 0.25 s): summary.json (status
+    "running"), timeseries.nc and recording.rrd are readable and hold data up to the flushed time.
+    Before, a killed run left a recording with static chunks only and no summary or time series."""
+    import xarray as xr
+    from rerun.chunk import RrdReader
+    out = tmp_path / "out"
+    proc = launch("run", tiny(tmp_path, duration=30.0, speed=36.0), "--out", out)
+    try:
+        flushed = wait_for_flush(proc, out, 1.0, timeout=60.0)
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=30)
+    assert flushed is not None
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "running" and s["simulated_seconds"] >= 1.0
+    with xr.open_dataset(out / "timeseries.nc", engine="h5netcdf") as ds:
+        assert float(ds["time"][-1]) >= 1.0 and np.isfinite(ds["Q"].values).all()
+        assert float(ds["Q"].max()) > 50e3                        # the car's wheel loads, not zeros
+    times = [c.to_record_batch() for c in RrdReader(str(out / "recording.rrd")).stream()
+             if c.entity_path == "/series/wheel/Q_kN" and not c.is_static]
+    assert times, "no time-series chunk in the recording"
+    ns = np.concatenate([b.column("sim_time").to_numpy().astype("int64") for b in times])
+    assert ns.max() * 1e-9 >= 0.9
+
+
+# ------------------------------------------------------------------ 4: blow-up is no derailment
+def test_numerical_blowup_is_a_solver_failure_not_a_derailment(tmp_path):
+    """h = 10 ms, ρ∞ = 1 over a 1 mm rail dip: the Hertz contact (period ≈ 5.7 ms for the ICE3
+    trailer wheelset) is not resolved, the wheels bounce off numerically and the run was reported
+    "derailed" with exit 0 (533 kN wheel loads). It must be exit 3 naming the step; the same run
+    at h = 1 ms completes (no derailment)."""
+    dip = '[irregularity]\n[[irregularity.defects]]\nkind = "cosine_dip"\ndepth = 0.001\nlength = 1.0\nposition = 10.0'
+    p = tiny(tmp_path, duration=0.8, speed=300.0, step=0.01, rho=1.0, extra="").read_text()
+    p = (tmp_path / "b.toml")
+    p.write_text(TINY.format(duration=0.8, speed=300.0, step=0.01, rho=1.0, extra="") + dip)
+    from trainmbs.cli import main
+    out = tmp_path / "out"
+    assert main(["run", str(p), "--out", str(out)]) == 3
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "stopped" and "derailment" not in s
+    assert "step 0.01 s too large for the wheel–rail contact stiffness" in s["stop_cause"]
+
+
+def test_absurd_wheel_lift_is_a_blowup_whatever_the_lift_limit():
+    """A wheel 1 m above its rail is no physical state: with a lift limit that never triggers, the
+    run must still not end as "completed"."""
+    from trainmbs.simulation import RawHistories, SolverSettings, _numerical_blowup
+    t = np.arange(5) * 0.01
+    gap = np.array([[0.0], [0.0], [0.1], [5.0], [1e12]])
+    raw = RawHistories(t, None, None, np.zeros((5, 1)) + 7e4, gap, np.zeros((5, 1)), np.zeros((5, 0, 3)))
+    cause = _numerical_blowup(None, raw, SolverSettings(derailment_lift=100.0), "completed")
+    assert "t = 0.030 s" in cause and "no physical state" in cause
