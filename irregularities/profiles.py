@@ -395,16 +395,30 @@ class TrackIrregularity:
     # --- files -------------------------------------------------------------------------------------
     def to_csv(self, path: str | Path) -> Path:
         """Write the grid with defects included: columns position_m, z_left_m, z_right_m, y_left_m,
-        y_right_m (17 significant digits, so :meth:`from_csv` restores the values exactly)."""
+        y_right_m (17 significant digits, so :meth:`from_csv` restores the values exactly). A
+        profile that is not finite everywhere (e.g. a defect with a NaN field) is refused before
+        anything is written, so every file written can be read back; the file appears complete or
+        not at all (temporary file + rename)."""
         path = Path(path)
         rails, _ = self.sampled()
-        with path.open("w", newline="", encoding="utf-8") as fh:
-            if self.source:
-                fh.write(f"# {self.source}\n")
-            w = csv.writer(fh)
-            w.writerow(CSV_COLUMNS)
-            for i in range(self.x.size):
-                w.writerow([repr(float(self.x[i]))] + [repr(float(v)) for v in rails[:, i]])
+        bad = ~np.isfinite(rails)
+        if bad.any():
+            j, i = (int(v[0]) for v in np.nonzero(bad))
+            raise DefinitionError("irregularity.defects" if self.defects else "irregularity",
+                                  f"the profile is {rails[j, i]!r} at x = {self.x[i]:g} m ({CSV_COLUMNS[1 + j]}); "
+                                  f"not written to {path.name}", "finite values")
+        tmp = path.with_name(f".{path.name}.tmp")
+        try:
+            with tmp.open("w", newline="", encoding="utf-8") as fh:
+                if self.source:
+                    fh.write(f"# {self.source}\n")
+                w = csv.writer(fh)
+                w.writerow(CSV_COLUMNS)
+                for i in range(self.x.size):
+                    w.writerow([repr(float(self.x[i]))] + [repr(float(v)) for v in rails[:, i]])
+            tmp.replace(path)
+        finally:
+            tmp.unlink(missing_ok=True)
         return path
 
     @classmethod

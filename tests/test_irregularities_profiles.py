@@ -352,3 +352,19 @@ def test_generator_input_errors():
         ir.ifft_profile(ir.german("low"), 100.0, 0.25, -1)
     with pytest.raises(DefinitionError, match="length"):
         ir.ifft_profile(ir.german("low"), 0.0, 0.25, 1)
+
+
+def test_csv_writer_refuses_a_non_finite_profile_and_round_trips_a_finite_one(tmp_path):
+    """A NaN defect field (accepted by the defect, NaN in the sampled profile) used to be written
+    as 'nan' cells that from_csv then rejected: the writer must refuse before writing (no file
+    left), naming the position; the same profile with a finite defect round-trips exactly."""
+    x = np.linspace(0.0, 10.0, 41)
+    base = ir.TrackIrregularity(x, np.zeros((4, x.size)), None, (), "flat")
+    bad = base.with_defects(ir.CosineDip(depth=float("nan"), length=1.0, position=5.0))
+    with pytest.raises(DefinitionError, match=r"irregularity.defects.*x = 4\.5 m"):
+        bad.to_csv(tmp_path / "bad.csv")
+    assert list(tmp_path.iterdir()) == []
+    good = base.with_defects(ir.CosineDip(depth=2e-3, length=1.0, position=5.0))
+    back = ir.TrackIrregularity.from_csv(good.to_csv(tmp_path / "good.csv"))
+    np.testing.assert_array_equal(back.rails, good.sampled()[0])
+    assert back.rails[0].min() == -2e-3
