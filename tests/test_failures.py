@@ -191,3 +191,33 @@ def test_absurd_wheel_lift_is_a_blowup_whatever_the_lift_limit():
     raw = RawHistories(t, None, None, np.zeros((5, 1)) + 7e4, gap, np.zeros((5, 1)), np.zeros((5, 0, 3)))
     cause = _numerical_blowup(None, raw, SolverSettings(derailment_lift=100.0), "completed")
     assert "t = 0.030 s" in cause and "no physical state" in cause
+
+
+# ------------------------------------------------------------------ 5: static equilibrium failure
+def test_static_equilibrium_failure_names_the_cause_and_writes_echo_and_log(tmp_path, monkeypatch):
+    """The car started 5 cm above the rails (injected after the pre-penetration): the static
+    solution cannot converge (no Hertz stiffness at zero penetration). Exit 3 must name the wheels
+    that do not touch, and --out must hold the scenario echo and the log (it was left empty, and the
+    message named no cause)."""
+    import exudyn as exu
+
+    import trainmbs.assembly as asm
+    from trainmbs.cli import main
+    original = asm._prepenetrate
+
+    def lifted(model):
+        original(model)
+        mbs = model.mbs
+        q = np.array(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial))
+        for b in model.bodies:
+            q[mbs.GetNodeODE2Index(b.node) + 2] += 0.05
+        asm._store_initial(mbs, q, np.zeros_like(q))
+        mbs.Assemble()
+
+    monkeypatch.setattr(asm, "_prepenetrate", lifted)
+    out = tmp_path / "out"
+    assert main(["run", str(tiny(tmp_path)), "--out", str(out)]) == 3
+    echo = json.loads((out / "scenario.json").read_text())
+    assert echo["trains"][0]["cars"] == ["ICE3-TRAILER"] and echo["run"]["duration"] == 0.3
+    text = (out / "run.log").read_text()
+    assert "static equilibrium" in text and "train0/car0.ax0.L" in text and "not touching the rail" in text

@@ -422,6 +422,36 @@ def static_equilibrium(model: Model, settings: exu.SimulationSettings | None = N
     model.static = False
 
 
+def unsettled(model: Model) -> str:
+    """The likely cause of a failed static solution, from the solver's last iterate: the wheels
+    that do not touch their rails (a Hertz contact has no stiffness at zero penetration, so such a
+    wheelset is unsupported) or else the body that moved farthest from the start."""
+    mbs = model.mbs
+    try:
+        q = np.array(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Current))
+        q0 = np.array(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial))
+        free = []
+        for c in model.contacts:
+            rc = c.contact
+            conn = rc.bridge_connector if rc.on_bridge else rc.ground_connector
+            lift = float(mbs.GetObjectOutput(conn, exu.OutputVariableType.Displacement,
+                                             configuration=exu.ConfigurationType.Current)[2])
+            if lift > 0 or not np.isfinite(lift):
+                free.append(f"{c.point.label} ({1e3 * lift:.1f} mm above the rail)")
+    except (RuntimeError, ValueError) as exc:       # no consistent state to look at
+        return f"likely cause unknown ({exc})"
+    if free:
+        more = f" and {len(free) - 3} more" if len(free) > 3 else ""
+        return (f"likely cause: wheel(s) not touching the rail, no contact stiffness: {', '.join(free[:3])}{more}"
+                " — check the vehicle's static wheel loads and start position")
+    moved = [(float(np.linalg.norm((q - q0)[mbs.GetNodeODE2Index(b.node):][:3])), b.name) for b in model.bodies]
+    if not moved:
+        return "likely cause: the bridge (no train body moved)"
+    d, name = max(moved)
+    return (f"likely cause: {name} did not settle (moved {d:.3g} m from its start)"
+            " — check its suspension stiffnesses")
+
+
 def _static_segments(model: Model) -> list:
     """Place the profile contact's wheels at their current positions; their table segments and
     the contact points the law evaluates."""

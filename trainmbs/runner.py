@@ -63,6 +63,12 @@ def write_json(data: dict[str, Any], path: Path) -> Path:
     return path
 
 
+def log(out: Path, text: str) -> None:
+    """Append a time-stamped line to ``out``/run.log (what the run did, and why it stopped)."""
+    with (out / "run.log").open("a", encoding="utf-8") as fh:
+        fh.write(f"{time.strftime('%Y-%m-%d %H:%M:%S')} {text}\n")
+
+
 def _prepare(scenario: str | Path | Scenario | None) -> tuple[Scenario, Path | None]:
     if isinstance(scenario, Scenario):
         return scenario, None
@@ -187,6 +193,8 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
     end = sc.run.duration or _auto_duration(sc, trains)
     profiles = track_profiles(sc.irregularity, trains, end, base)
     out = _outdir(out)
+    write_json(to_mapping(sc), out / "scenario.json")     # the scenario as it was understood
+    log(out, f"train run of {sc.name!r}: {end:g} s simulated")
     for track, prof in profiles.items():             # the profiles used, next to the results
         prof.to_csv(out / f"irregularity_track{track}.csv")
     drive = sc.earthquake.drive(trains, sc.solver.step, base)
@@ -196,7 +204,11 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
     model = build_model(trains, basis, irregularity=IrregularityHook(profiles) if profiles else None,
                         tread=sc.run.tread, spin=sc.run.spin, lateral=sc.run.lateral, ground_motion=drive,
                         support_drives=supports)
-    static_equilibrium(model)
+    try:
+        static_equilibrium(model)
+    except SolverError as exc:
+        log(out, f"solver error: {exc}")
+        raise
     t_assembly = time.perf_counter() - t0
     scene, deck_shapes = build_scene(model)
     rec_path = out / "recording.rrd" if sc.output.recording else None
@@ -238,6 +250,7 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
         raw = simulate(model, end, sc.solver, progress=progress, on_frame=on_frame if rec.enabled else None,
                        stop=stop, on_flush=on_flush, flush_interval=sc.output.flush_interval)
     summary = write(raw)
+    log(out, f"{raw.status} at t = {raw.stop_time:.6g} s" + (f": {raw.cause}" if raw.cause else ""))
     if raw.status == "stopped":
         raise SolverError(raw.stop_time, f"{raw.cause}; results up to then are in {out}")
     if raw.status == "interrupted":
