@@ -221,3 +221,46 @@ def test_static_equilibrium_failure_names_the_cause_and_writes_echo_and_log(tmp_
     assert echo["trains"][0]["cars"] == ["ICE3-TRAILER"] and echo["run"]["duration"] == 0.3
     text = (out / "run.log").read_text()
     assert "static equilibrium" in text and "train0/car0.ax0.L" in text and "not touching the rail" in text
+
+
+# ------------------------------------------------------------------ 7: one run per output folder
+def test_a_second_run_into_a_busy_out_folder_fails_clearly(tmp_path, capsys):
+    """While run A writes into out/, run B into the same folder must fail at once (exit 2, saying
+    the folder is in use) instead of both exiting 0 with a corrupt recording.rrd; A is unharmed."""
+    from rerun.chunk import RrdReader
+
+    from trainmbs.cli import main
+    out = tmp_path / "out"
+    proc = launch("run", tiny(tmp_path, duration=30.0, speed=36.0), "--out", out)
+    try:
+        end = time.monotonic() + 120
+        while not (out / "recording.rrd").exists() and proc.poll() is None and time.monotonic() < end:
+            time.sleep(0.05)
+        assert proc.poll() is None
+        assert main(["run", str(tiny(tmp_path, name="b.toml")), "--out", str(out)]) == 2
+        assert "in use by another trainmbs run" in capsys.readouterr().err
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=60) == 143, proc.stderr.read()
+    finally:
+        proc.kill()
+    assert RrdReader(str(out / "recording.rrd")).store().schema().column_names()
+    assert json.loads((out / "summary.json").read_text())["scenario"] == "tiny"
+
+
+def test_results_of_another_run_are_refused_or_overwritten(tmp_path, capsys):
+    """out/ holding a moving-load run's results: a train run into it is refused (exit 2, naming
+    what is there) — before, it exited 0 and left results.csv/response.png of the other command
+    beside the new files; with --overwrite the old files go. The same command again replaces its
+    own results without asking."""
+    from trainmbs.cli import main
+    out = tmp_path / "out"
+    sc = tiny(tmp_path, extra='format = "csv"\nplots = false')
+    assert main(["moving-load", str(sc), "--out", str(out), "--solver", "modal"]) == 0
+    assert (out / "results.csv").exists()
+    assert main(["moving-load", str(sc), "--out", str(out), "--solver", "modal"]) == 0     # same run again
+    assert main(["run", str(sc), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "holds the results of another run (moving-load of" in err and "results.csv" in err and "--overwrite" in err
+    assert main(["run", str(sc), "--out", str(out), "--overwrite"]) == 0
+    assert not (out / "results.csv").exists()
+    assert json.loads((out / "summary.json").read_text())["status"] == "completed"

@@ -184,7 +184,19 @@ def parser() -> argparse.ArgumentParser:
     m.set_defaults(func=cmd_modes)
     t = sub.add_parser("trains", help="list the built-in load trains")
     t.set_defaults(func=cmd_trains)
+    for writer in (r, ml, s, ir, q):
+        writer.add_argument("--overwrite", action="store_true",
+                            help="remove the results of a different earlier run in --out first")
     return p
+
+
+def _run(args: argparse.Namespace) -> int:
+    """The command, holding its --out folder (one run at a time, no stale results of another run)."""
+    if not hasattr(args, "out"):
+        return int(args.func(args))
+    from .outdir import claim
+    with claim(args.out, args.command, args.scenario, args.overwrite):
+        return int(args.func(args))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -194,7 +206,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     try:
         with SignalStop():
-            return int(args.func(args))
+            return _run(args)
     except DefinitionError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -152,7 +152,7 @@ def analyse(model: Model, raw: RawHistories, simulated: float) -> tuple[dict[str
                                         {"units": "m", "long_name": "wheelset lateral displacement relative to the track"})
         if raw.Y is not None:
             data["Y"] = (("time", "contact"), raw.Y, {"units": "N", "long_name": "lateral wheel–rail force, rail on the wheel towards +y positive"})
-    if raw.car_acc.size and len(raw.t) > 1:
+    if raw.car_acc.size and len(raw.t) > 1 and raw.t[-1] - raw.t[0] >= 0.05:    # Sperling's 30 Hz line: ≥ 1/30 s
         fs = 1.0 / float(raw.t[1] - raw.t[0])
         from .comfort import evaluate_comfort
         long_enough = raw.t[-1] - raw.t[0] >= 5.0          # EN 12299 N_MV needs 5 s blocks
