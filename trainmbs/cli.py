@@ -195,6 +195,8 @@ def _run(args: argparse.Namespace) -> int:
     if not hasattr(args, "out"):
         return int(args.func(args))
     from .outdir import claim
+    from .scenario import load_scenario
+    load_scenario(args.scenario)        # bad input fails before the folder is created
     with claim(args.out, args.command, args.scenario, args.overwrite):
         return int(args.func(args))
 
