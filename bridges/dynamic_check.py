@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Callable, Iterable
 
@@ -18,6 +17,7 @@ import pandas as pd
 from . import en1991
 from .load_trains import LoadTrain
 from .modal_basis import ModalBasis
+from .pool import map_jobs
 from .moving_loads import MovingLoadCase
 from .results import MovingLoadResult
 
@@ -127,19 +127,7 @@ def run_sweep(basis: ModalBasis, trains: Iterable[LoadTrain], speeds: np.ndarray
     workers = workers or os.cpu_count() or 1
     t0 = time.perf_counter()
     jobs = [(basis, [tr], speeds, track, dt, tail, solver) for tr in trains]
-    rows: list[dict] = []
-    total = len(trains)
-    if workers == 1 or len(jobs) == 1:
-        for i, job in enumerate(jobs):
-            rows += _run_batch(job)
-            if progress:
-                progress(i + 1, total)
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            for i, part in enumerate(pool.map(_run_batch, jobs)):
-                rows += part
-                if progress:
-                    progress(i + 1, total)
+    rows = [row for part in map_jobs(_run_batch, jobs, workers, progress) for row in part]
     f = basis.frequencies
     cutoff = en1991.acceleration_cutoff(float(f[0]), float(f[min(2, len(f) - 1)]))
     return SweepResult(pd.DataFrame(rows), limit, f, cutoff, time.perf_counter() - t0,

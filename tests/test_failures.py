@@ -264,3 +264,61 @@ def test_results_of_another_run_are_refused_or_overwritten(tmp_path, capsys):
     assert main(["run", str(sc), "--out", str(out), "--overwrite"]) == 0
     assert not (out / "results.csv").exists()
     assert json.loads((out / "summary.json").read_text())["status"] == "completed"
+
+
+# ------------------------------------------------------------------ 8: no orphaned pool workers
+def _children(pid):
+    try:
+        return {int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()}
+    except OSError:
+        return set()
+
+
+def _alive(pid):
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_killed_sweep_leaves_no_worker_processes(tmp_path):
+    """kill -9 of a 2-worker Exudyn sweep: its workers must exit within a few seconds (they ran
+    on as orphans before, each finishing its train's speeds and then waiting forever)."""
+    p = tmp_path / "sw.toml"
+    p.write_text("""
+[bridge]
+spans = [12.0]
+[bridge.section]
+width = 4.0
+height = 1.2
+[bridge.modes]
+count = 4
+[sweep]
+trains = ["HSLM-A1", "HSLM-A2", "HSLM-A3", "HSLM-A4"]
+speed_min_kmh = 150.0
+speed_max_kmh = 300.0
+speed_step_kmh = 10.0
+solver = "exudyn"
+workers = 2
+[output]
+format = "csv"
+plots = false
+""")
+    proc = launch("sweep", p, "--out", tmp_path / "out")
+    try:
+        end = time.monotonic() + 120
+        while len(workers := _children(proc.pid)) < 2 and proc.poll() is None and time.monotonic() < end:
+            time.sleep(0.1)
+        assert len(workers) >= 2, proc.stderr.read() if proc.poll() is not None else "no workers"
+        time.sleep(1.0)                               # the workers are inside their first jobs
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=30)
+    end = time.monotonic() + 10
+    while any(_alive(w) for w in workers) and time.monotonic() < end:
+        time.sleep(0.1)
+    left = [w for w in workers if _alive(w)]
+    for w in left:
+        os.kill(w, signal.SIGKILL)
+    assert not left, f"orphaned workers {left}"

@@ -7,7 +7,6 @@ from __future__ import annotations
 import dataclasses
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any, Callable
 
@@ -15,6 +14,7 @@ import numpy as np
 import pandas as pd
 
 from bridges.errors import DefinitionError, SolverError
+from bridges.pool import map_jobs
 
 from .scenario import Scenario, load_scenario
 
@@ -87,19 +87,7 @@ def quake_map(scenario: str | Path | Scenario | None, out: str | Path, pgas: lis
     out.mkdir(parents=True, exist_ok=True)
     jobs = [(sc, base, float(p), float(v), out) for p in pgas for v in speeds_kmh]
     t0 = time.perf_counter()
-    rows: list[dict[str, Any]] = []
-    workers = workers or os.cpu_count() or 1
-    if workers == 1 or len(jobs) == 1:
-        for i, job in enumerate(jobs):
-            rows.append(_cell(job))
-            if progress:
-                progress(i + 1, len(jobs))
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            for i, row in enumerate(pool.map(_cell, jobs)):
-                rows.append(row)
-                if progress:
-                    progress(i + 1, len(jobs))
+    rows: list[dict[str, Any]] = map_jobs(_cell, jobs, workers or os.cpu_count() or 1, progress)
     table = pd.DataFrame(rows)
     allow = allowable_speeds(table)
     table.to_csv(out / "quake_map.csv", index=False)
