@@ -19,13 +19,7 @@ CLI = [sys.executable, "-c", "import sys; from trainmbs.cli import main; sys.exi
 
 TINY = """
 name = "tiny"
-[bridge]
-spans = [20.0]
-[bridge.section]
-width = 4.0
-height = 1.6
-[bridge.modes]
-count = 4
+bridge = {{spans = [20.0], section = {{width = 4.0, height = 1.6}}, modes = {{count = 4}}}}
 [[trains]]
 cars = ["ICE3-TRAILER"]
 speed_kmh = {speed}
@@ -171,9 +165,8 @@ def test_numerical_blowup_is_a_solver_failure_not_a_derailment(tmp_path):
     "derailed" with exit 0 (533 kN wheel loads). It must be exit 3 naming the step; the same run
     at h = 1 ms completes (no derailment)."""
     dip = '[irregularity]\n[[irregularity.defects]]\nkind = "cosine_dip"\ndepth = 0.001\nlength = 1.0\nposition = 10.0'
-    p = tiny(tmp_path, duration=0.8, speed=300.0, step=0.01, rho=1.0, extra="").read_text()
-    p = (tmp_path / "b.toml")
-    p.write_text(TINY.format(duration=0.8, speed=300.0, step=0.01, rho=1.0, extra="") + dip)
+    p = tiny(tmp_path, duration=0.8, speed=300.0, step=0.01, rho=1.0)
+    p.write_text(p.read_text() + dip)
     from trainmbs.cli import main
     out = tmp_path / "out"
     assert main(["run", str(p), "--out", str(out)]) == 3
@@ -287,13 +280,7 @@ def test_killed_sweep_leaves_no_worker_processes(tmp_path):
     on as orphans before, each finishing its train's speeds and then waiting forever)."""
     p = tmp_path / "sw.toml"
     p.write_text("""
-[bridge]
-spans = [12.0]
-[bridge.section]
-width = 4.0
-height = 1.2
-[bridge.modes]
-count = 4
+bridge = {spans = [12.0], section = {width = 4.0, height = 1.2}, modes = {count = 4}}
 [sweep]
 trains = ["HSLM-A1", "HSLM-A2", "HSLM-A3", "HSLM-A4"]
 speed_min_kmh = 150.0
