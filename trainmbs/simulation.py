@@ -67,6 +67,10 @@ class SolverSettings:
         return s
 
 
+#: wall time between two flushes ≥ this × the last flush's own cost (flushing ≤ ~10 % of a run)
+FLUSH_SPACING = 9.0
+
+
 @dataclass
 class RawHistories:
     """Histories of one run at the output times ``t`` [s]: modal coordinates ``q`` and
@@ -200,7 +204,8 @@ def simulate(model: Model, end_time: float, settings: SolverSettings,
 
     ``stop``: SIGINT/SIGTERM end the run at the next step with status "interrupted" (the caller
     raises :class:`bridges.interrupt.Interrupted` after writing the results). ``on_flush`` receives
-    the histories so far (status "running") every ``flush_interval`` simulated seconds, so a killed
+    the histories so far (status "running") every ``flush_interval`` simulated seconds — or less
+    often, so that flushing takes at most 1/(1 + FLUSH_SPACING) of the wall time — so a killed
     process leaves results up to its last flush. An exception of the model code itself (a bug, not
     solver trouble) propagates with its traceback."""
     mbs = model.mbs
@@ -209,7 +214,7 @@ def simulate(model: Model, end_time: float, settings: SolverSettings,
     es = settings.exudyn(end_time)
     steps = [0]
     every = max(1, int(end_time / settings.step / 200))
-    next_flush = [flush_interval]
+    next_flush, flush_wall = [flush_interval], [0.0]
 
     derailed: dict = {}
 
@@ -221,11 +226,14 @@ def simulate(model: Model, end_time: float, settings: SolverSettings,
             progress(t, end_time)
         if on_frame is not None:
             on_frame(t)
-        if on_flush is not None and t >= next_flush[0]:
-            next_flush[0] += flush_interval
+        if on_flush is not None and t >= next_flush[0] and time.perf_counter() >= flush_wall[0]:
+            w0 = time.perf_counter()
+            next_flush[0] = t + flush_interval
             part = _collect(model, sensors)
             part.status, part.stop_time = "running", float(part.t[-1]) if len(part.t) else 0.0
             on_flush(part)
+            w1 = time.perf_counter()
+            flush_wall[0] = w1 + FLUSH_SPACING * (w1 - w0)
         if model.profile is not None:
             # profile contact: every wheel's position relative to its rail from the last update
             prof = model.profile
