@@ -17,6 +17,7 @@ import pandas as pd
 from . import en1991
 from .load_trains import LoadTrain
 from .modal_basis import ModalBasis
+from .interrupt import Interrupted
 from .pool import map_jobs
 from .moving_loads import MovingLoadCase
 from .results import MovingLoadResult
@@ -75,6 +76,7 @@ class SweepResult:
     wall_seconds: float
     spacings: dict[str, float]
     span: float
+    interrupted: int | None = None      #: signal number when Ctrl-C/SIGTERM stopped the sweep early
 
     def envelope(self) -> pd.DataFrame:
         """Per speed: max peak deck acceleration over trains and the train that gives it."""
@@ -104,6 +106,7 @@ class SweepResult:
         daf_cols = [c for c in t.columns if c.endswith(".daf")]
         return {
             "check": "EN 1991-2 6.4.6 / EN 1990 A2.4.4.2.1 peak deck acceleration",
+            "status": "completed" if self.interrupted is None else "interrupted",
             "runs": int(len(t)), "wall_seconds": self.wall_seconds,
             "frequencies_hz": [float(f) for f in self.frequencies],
             "acceleration_cutoff_hz": self.cutoff,
@@ -120,16 +123,26 @@ class SweepResult:
 def run_sweep(basis: ModalBasis, trains: Iterable[LoadTrain], speeds: np.ndarray, *, track: int = 0,
               track_type: str = "ballasted", solver: str = "modal", dt: float = 0.0, tail: float = 1.0,
               workers: int | None = None, progress: Callable[[int, int], None] | None = None) -> SweepResult:
-    """Sweep every train over ``speeds`` [m/s]; ``workers`` processes (default: all cores)."""
+    """Sweep every train over ``speeds`` [m/s]; ``workers`` processes (default: all cores). On
+    Ctrl-C/SIGTERM the trains finished so far are returned with ``interrupted`` set."""
     trains = list(trains)
     speeds = np.asarray(speeds, float)
     limit = en1991.acceleration_limit(track_type)
     workers = workers or os.cpu_count() or 1
     t0 = time.perf_counter()
     jobs = [(basis, [tr], speeds, track, dt, tail, solver) for tr in trains]
-    rows = [row for part in map_jobs(_run_batch, jobs, workers, progress) for row in part]
+    parts: list[list[dict]] = []
+    interrupted = None
+    try:
+        map_jobs(_run_batch, jobs, workers, progress, parts)
+    except Interrupted as exc:          # keep the trains already swept (the caller writes them)
+        if not parts:
+            raise
+        interrupted = exc.signum
+    rows = [row for part in parts for row in part]
+    trains = trains[:len(parts)]
     f = basis.frequencies
     cutoff = en1991.acceleration_cutoff(float(f[0]), float(f[min(2, len(f) - 1)]))
     return SweepResult(pd.DataFrame(rows), limit, f, cutoff, time.perf_counter() - t0,
                        {tr.name: characteristic_spacing(tr) for tr in trains},
-                       float(min(basis.info.get("spans", [basis.rail_lines()[0].end]))))
+                       float(min(basis.info.get("spans", [basis.rail_lines()[0].end]))), interrupted)

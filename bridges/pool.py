@@ -46,10 +46,12 @@ def _init_worker(parent: int) -> None:
 
 
 def map_jobs(fn: Callable[[Any], Any], jobs: Sequence[Any], workers: int,
-             progress: Callable[[int, int], None] | None = None) -> list[Any]:
+             progress: Callable[[int, int], None] | None = None, results: list[Any] | None = None) -> list[Any]:
     """``[fn(job) for job in jobs]`` in ``workers`` processes (in this process for one worker or
-    one job), in order; ``progress(done, total)`` after each job."""
-    results: list[Any] = []
+    one job), in order; ``progress(done, total)`` after each job. The results are appended to
+    ``results`` (a new list by default) as they come, so a caller stopped by an exception keeps
+    the ones finished before."""
+    results = [] if results is None else results
     total = len(jobs)
     if workers <= 1 or total <= 1:
         for job in jobs:

@@ -309,3 +309,29 @@ plots = false
     for w in left:
         os.kill(w, signal.SIGKILL)
     assert not left, f"orphaned workers {left}"
+
+
+def test_interrupted_sweep_writes_the_trains_finished_so_far(tmp_path, monkeypatch):
+    """Ctrl-C while the second train of a sweep runs: exit 130, sweep.csv holds the first train's
+    speeds and summary.json says "interrupted" (before, the sweep ended with nothing written)."""
+    import pandas as pd
+
+    import bridges.dynamic_check as dc
+    from trainmbs.cli import main
+    original = dc.solve
+
+    def solve(basis, case, solver, keep_histories=False):
+        if case.name == "HSLM-A2":
+            signal.raise_signal(signal.SIGINT)
+        return original(basis, case, solver, keep_histories)
+
+    monkeypatch.setattr(dc, "solve", solve)
+    p = tmp_path / "sw.toml"
+    p.write_text('bridge = {spans = [12.0], section = {width = 4.0, height = 1.2}, modes = {count = 4}}\n'
+                 '[sweep]\ntrains = ["HSLM-A1", "HSLM-A2", "HSLM-A3"]\nspeed_min_kmh = 200.0\n'
+                 'speed_max_kmh = 240.0\nspeed_step_kmh = 20.0\nworkers = 1\n[output]\nformat = "csv"\nplots = false\n')
+    out = tmp_path / "out"
+    assert main(["sweep", str(p), "--out", str(out)]) == 130
+    table = pd.read_csv(out / "sweep.csv")
+    assert set(table["train"]) == {"HSLM-A1"} and len(table) == 3
+    assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"

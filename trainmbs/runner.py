@@ -167,6 +167,9 @@ def run_sweep_scenario(scenario: str | Path | Scenario | None, out: str | Path,
         summary["files"]["plot"] = plot_envelope(res.table, res.limit, out / "envelope.png",
                                                  f"EN 1991-2 dynamic check — {sc.bridge.name}").name
     write_json(summary, out / "summary.json")
+    if res.interrupted is not None:
+        from bridges.interrupt import Interrupted
+        raise Interrupted(res.interrupted)
     return res, summary
 
 
