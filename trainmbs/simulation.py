@@ -3,8 +3,10 @@
 Generalized-α (ρ∞ = 0.8 by default), modified Newton, sparse solver, fixed step. Sensors store the
 bridge's modal coordinates and accelerations, the normal force and gap of every contact connector
 and the car-body accelerations at the output rate; body poses are sampled for the recording. A
-Newton failure or a non-finite state stops the run with the simulated time and a likely cause; the
-histories up to then are returned (and written by the runner) all the same.
+Newton failure, a non-finite state or a numerical blow-up (wheels thrown off by a step that does not
+resolve the contact) stops the run with the simulated time and a likely cause, and SIGINT/SIGTERM
+interrupt it; the histories up to then are returned (and written by the runner) all the same. Any
+other exception from the step code is a bug and propagates.
 """
 from __future__ import annotations
 
