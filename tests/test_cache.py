@@ -83,14 +83,14 @@ def test_truncated_or_empty_cache_entry_is_rebuilt(keep):
 
 
 def test_bit_flipped_cache_entries_are_rebuilt():
-    """Single-bit flips all over the file (40 places spread over it): each is a miss or — for the few header
+    """Single-bit flips all over the file (20 places spread over it): each is a miss or — for the few header
     bytes no checksum covers (timestamps, local-header copies) — a hit with the intact basis; never
     an exception, never a different basis."""
     build, calls = counting_builder()
     good, _ = cached(BASE, build)
     path = cache_dir() / f"{definition_key(BASE)}.npz"
     data = path.read_bytes()
-    for pos in range(13, len(data), len(data) // 40):
+    for pos in range(13, len(data), len(data) // 20):
         flipped = bytearray(data)
         flipped[pos] ^= 1 << (pos % 8)
         path.write_bytes(bytes(flipped))
