@@ -83,9 +83,9 @@ def test_truncated_or_empty_cache_entry_is_rebuilt(keep):
 
 
 def test_bit_flipped_cache_entries_are_rebuilt():
-    """Single-bit flips all over the file (20 places spread over it): each is a miss or — for the few header
-    bytes no checksum covers (timestamps, local-header copies) — a hit with the intact basis; never
-    an exception, never a different basis."""
+    """Single-bit flips all over the file (20 places spread over it): each is a miss or — for the
+    few header bytes no checksum covers (timestamps, local-header copies) — a hit with the intact
+    basis; never an exception, never a different basis."""
     build, calls = counting_builder()
     good, _ = cached(BASE, build)
     path = cache_dir() / f"{definition_key(BASE)}.npz"
