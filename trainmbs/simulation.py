@@ -362,9 +362,10 @@ def _numerical_blowup(model: Model, raw: RawHistories, settings: SolverSettings,
         return ""
     t_off = float(raw.t[int(np.argmax(off))]) if np.any(off) else raw.stop_time
     h_max = settings.step * CONTACT_RESOLUTION / wh
-    return (f"numerical blow-up from t = {t_off:.3f} s (wheels lifting off{', then a derailment' if status == 'derailed' else ''}): "
-            f"likely cause: step {settings.step:g} s too large for the wheel–rail contact stiffness — "
-            f"the contact period of {car} is {2e3 * math.pi * settings.step / wh:.2f} ms, ω·h = {wh:.1f} > π; "
+    then = ", then a derailment" if status == "derailed" else ""
+    return (f"numerical blow-up from t = {t_off:.3f} s (wheels lifting off{then}): likely cause: "
+            f"step {settings.step:g} s too large for the wheel–rail contact stiffness — the contact "
+            f"period of {car} is {2e3 * math.pi * settings.step / wh:.2f} ms, ω·h = {wh:.1f} > π; "
             f"use [solver].step ≤ {h_max:.2g} s")
 
 
