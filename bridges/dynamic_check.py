@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Callable, Iterable
 
@@ -20,6 +19,8 @@ import pandas as pd
 from . import en1991
 from .load_trains import LoadTrain
 from .modal_basis import ModalBasis
+from .interrupt import Interrupted
+from .pool import map_jobs
 from .moving_loads import MovingLoadCase
 from .results import MovingLoadResult
 
@@ -77,6 +78,7 @@ class SweepResult:
     wall_seconds: float
     spacings: dict[str, float]
     span: float
+    interrupted: int | None = None      #: signal number when Ctrl-C/SIGTERM stopped the sweep early
 
     def envelope(self) -> pd.DataFrame:
         """Per speed: max peak deck acceleration (over the deck) over trains and the train that gives
@@ -110,6 +112,7 @@ class SweepResult:
         daf_cols = [c for c in t.columns if c.endswith(".daf")]
         return {
             "check": "EN 1991-2 6.4.6 / EN 1990 A2.4.4.2.1 peak deck acceleration",
+            "status": "completed" if self.interrupted is None else "interrupted",
             "runs": int(len(t)), "wall_s": self.wall_seconds,
             "frequencies_hz": [float(f) for f in self.frequencies],
             "acceleration_cutoff_hz": self.cutoff,
@@ -127,28 +130,26 @@ class SweepResult:
 def run_sweep(basis: ModalBasis, trains: Iterable[LoadTrain], speeds: np.ndarray, *, track: int = 0,
               track_type: str = "ballasted", solver: str = "modal", dt: float = 0.0, tail: float = 1.0,
               workers: int | None = None, progress: Callable[[int, int], None] | None = None) -> SweepResult:
-    """Sweep every train over ``speeds`` [m/s]; ``workers`` processes (default: all cores)."""
+    """Sweep every train over ``speeds`` [m/s]; ``workers`` processes (default: all cores). On
+    Ctrl-C/SIGTERM the trains finished so far are returned with ``interrupted`` set."""
     trains = list(trains)
     speeds = np.asarray(speeds, float)
     limit = en1991.acceleration_limit(track_type)
     workers = workers or os.cpu_count() or 1
     t0 = time.perf_counter()
     jobs = [(basis, [tr], speeds, track, dt, tail, solver) for tr in trains]
-    rows: list[dict] = []
-    total = len(trains)
-    if workers == 1 or len(jobs) == 1:
-        for i, job in enumerate(jobs):
-            rows += _run_batch(job)
-            if progress:
-                progress(i + 1, total)
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            for i, part in enumerate(pool.map(_run_batch, jobs)):
-                rows += part
-                if progress:
-                    progress(i + 1, total)
+    parts: list[list[dict]] = []
+    interrupted = None
+    try:
+        map_jobs(_run_batch, jobs, workers, progress, parts)
+    except Interrupted as exc:          # keep the trains already swept (the caller writes them)
+        if not parts:
+            raise
+        interrupted = exc.signum
+    rows = [row for part in parts for row in part]
+    trains = trains[:len(parts)]
     f = basis.frequencies
     cutoff = en1991.acceleration_cutoff(float(f[0]), float(f[min(2, len(f) - 1)]))
     return SweepResult(pd.DataFrame(rows), limit, f, cutoff, time.perf_counter() - t0,
                        {tr.name: characteristic_spacing(tr) for tr in trains},
-                       min(basis.deck.spans))
+                       min(basis.deck.spans), interrupted)

@@ -16,7 +16,7 @@ import exudyn.itemInterface as eii
 import numpy as np
 
 from .errors import SolverError
-from .ffrf import add_bridge
+from .ffrf import SOLVER_FAILURES, add_bridge
 from .modal_basis import ModalBasis
 from .moving_contact import MovingRailForce, allocation_warning_off
 from .moving_loads import MovingLoadCase, track_lines, train_modal_forces, train_static
@@ -71,7 +71,17 @@ def solve_exudyn(basis: ModalBasis, case: MovingLoadCase, keep_histories: bool =
         pools.append((line, slots))
     half = 0.5 * np.asarray(case.loads, float)
 
+    failure: list[BaseException] = []
+
     def pre_step(mbs: exu.MainSystem, t: float) -> bool:
+        try:
+            move(t)
+        except BaseException as exc:            # a bug or Ctrl-C: stop here, raised again below
+            failure.append(exc)
+            return False
+        return True
+
+    def move(t: float) -> None:
         s_all = v * t - pos                         # t is the END of the step (exudyn notes §2)
         for line, slots in pools:
             on = (s_all >= line.start) & (s_all <= line.end)
@@ -92,7 +102,6 @@ def solve_exudyn(basis: ModalBasis, case: MovingLoadCase, keep_histories: bool =
         step[0] += 1
         if progress is not None and step[0] % every == 0:
             progress(t, end)
-        return True
 
     mbs.SetPreStepUserFunction(pre_step)
     s_q = mbs.AddSensor(eii.SensorNode(nodeNumber=body.modal_node, outputVariableType=exu.OutputVariableType.Coordinates,
@@ -104,8 +113,10 @@ def solve_exudyn(basis: ModalBasis, case: MovingLoadCase, keep_histories: bool =
     try:
         with allocation_warning_off():
             ok = exu.SolveDynamic(mbs, settings, showHints=False, showCausingItems=False)
-    except Exception as exc:  # Exudyn raises on Newton failure
-        raise SolverError(mbs.systemData.GetTime(), f"Exudyn: {exc}") from exc
+    except SOLVER_FAILURES as exc:              # Newton failure, step below the minimum, singular matrix
+        raise SolverError(mbs.systemData.GetTime(), f"Exudyn: {str(exc).splitlines()[0]} (step too large?)") from exc
+    if failure:
+        raise failure[0]
     if not ok:
         raise SolverError(mbs.systemData.GetTime(), "Newton iterations did not converge (step too large?)")
     qh = mbs.GetSensorStoredData(s_q)

@@ -17,7 +17,7 @@ import exudyn.itemInterface as eii
 import numpy as np
 
 from bridges.errors import SolverError
-from bridges.ffrf import BridgeBody, add_bridge
+from bridges.ffrf import SOLVER_FAILURES, BridgeBody, add_bridge
 from bridges.modal_basis import Line, ModalBasis
 from bridges.moving_contact import MovingRailPoint
 
@@ -314,7 +314,9 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
             model.move(t)
             if model.step_hook is not None and not model.static:
                 model.step_hook(t)
-        except Exception as exc:  # stop the solver cleanly and report the cause
+        except BaseException as exc:
+            # stop the solver cleanly at this step; simulate() decides: a derailment verdict, a
+            # solver failure, an interruption — or a programming error, raised again there
             model.step_error = exc
             return False
         return True
@@ -394,10 +396,11 @@ def static_equilibrium(model: Model, settings: exu.SimulationSettings | None = N
         segments = _static_segments(model)
         try:
             ok = exu.SolveStatic(mbs, ss, showHints=False, showCausingItems=False)
-        except Exception as exc:
-            raise SolverError(0.0, f"static equilibrium failed: {exc}") from exc
+        except SOLVER_FAILURES as exc:
+            raise SolverError(0.0, f"static equilibrium failed: {str(exc).splitlines()[0]}"
+                                   f" — {unsettled(model)}") from exc
         if not ok:
-            raise SolverError(0.0, "static equilibrium did not converge")
+            raise SolverError(0.0, f"static equilibrium did not converge — {unsettled(model)}")
         if model.profile is None:
             break
         q = np.array(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Current))
@@ -415,6 +418,36 @@ def static_equilibrium(model: Model, settings: exu.SimulationSettings | None = N
     if model.ground_motion is not None:
         model.ground_motion.enabled = True
     model.static = False
+
+
+def unsettled(model: Model) -> str:
+    """The likely cause of a failed static solution, from the solver's last iterate: the wheels
+    that do not touch their rails (a Hertz contact has no stiffness at zero penetration, so such a
+    wheelset is unsupported) or else the body that moved farthest from the start."""
+    mbs = model.mbs
+    try:
+        q = np.array(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Current))
+        q0 = np.array(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial))
+        free = []
+        for c in model.contacts:
+            rc = c.contact
+            conn = rc.bridge_connector if rc.on_bridge else rc.ground_connector
+            lift = float(mbs.GetObjectOutput(conn, exu.OutputVariableType.Displacement,
+                                             configuration=exu.ConfigurationType.Current)[2])
+            if lift > 0 or not np.isfinite(lift):
+                free.append(f"{c.point.label} ({1e3 * lift:.1f} mm above the rail)")
+    except (RuntimeError, ValueError) as exc:       # no consistent state to look at
+        return f"likely cause unknown ({exc})"
+    if free:
+        more = f" and {len(free) - 3} more" if len(free) > 3 else ""
+        return (f"likely cause: wheel(s) not touching the rail, no contact stiffness: {', '.join(free[:3])}{more}"
+                " — check the vehicle's static wheel loads and start position")
+    moved = [(float(np.linalg.norm((q - q0)[mbs.GetNodeODE2Index(b.node):][:3])), b.name) for b in model.bodies]
+    if not moved:
+        return "likely cause: the bridge (no train body moved)"
+    d, name = max(moved)
+    return (f"likely cause: {name} did not settle (moved {d:.3g} m from its start)"
+            " — check its suspension stiffnesses")
 
 
 def _static_segments(model: Model) -> list:

@@ -296,25 +296,42 @@ def parser() -> argparse.ArgumentParser:
     m.set_defaults(func=cmd_modes)
     t = sub.add_parser("trains", help="list the built-in load trains")
     t.set_defaults(func=cmd_trains)
+    for writer in (r, ml, s, ir, q):
+        writer.add_argument("--overwrite", action="store_true",
+                            help="remove the results of a different earlier run in --out first")
     return p
+
+
+def _run(args: argparse.Namespace) -> int:
+    """The command, holding its --out folder (one run at a time, no stale results of another run)."""
+    if not hasattr(args, "out"):
+        return int(args.func(args))
+    from .outdir import claim
+    from .scenario import load_scenario
+    load_scenario(args.scenario)        # bad input fails before the folder is created
+    with claim(args.out, args.command, args.scenario, args.overwrite):
+        return int(args.func(args))
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point; exit codes: 0 ok, 2 bad input, 3 solver failure, 4 completed but a verdict
     failed (run: running safety, ride comfort or deck acceleration; sweep: EN 1991-2 deck
-    acceleration; quake-map: any unsafe grid point)."""
+    acceleration; quake-map: any unsafe grid point), 130/143 interrupted by SIGINT (Ctrl-C) /
+    SIGTERM (128 + signal number; the results up to then are written)."""
+    from bridges.interrupt import Interrupted, SignalStop
     args = parser().parse_args(argv)
     try:
-        return int(args.func(args))
+        with SignalStop():
+            return _run(args)
     except DefinitionError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except SolverError as exc:
         print(f"solver error: {exc}", file=sys.stderr)
         return 3
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        print(f"interrupted ({exc})" if isinstance(exc, Interrupted) else "interrupted", file=sys.stderr)
+        return exc.exit_code if isinstance(exc, Interrupted) else 130
 
 
 if __name__ == "__main__":

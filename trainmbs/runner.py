@@ -8,9 +8,11 @@ The CLI is a thin layer over these functions, so everything it does is available
 from __future__ import annotations
 
 import json
+import os
 import time
+from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Any, Callable, Iterator
 
 import numpy as np
 
@@ -30,13 +32,26 @@ if TYPE_CHECKING:                    # pandas and the sweep load on use: `trainm
     from bridges.results import MovingLoadResult
 
 
+@contextmanager
+def atomic(path: Path) -> Iterator[Path]:
+    """A temporary name beside ``path`` to write to; renamed to ``path`` when the block succeeds, so
+    a reader (or a killed run) never leaves a half-written result file."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
 def write_table(frame: pd.DataFrame, out: Path, stem: str, fmt: str) -> Path:
     """Write ``frame`` as ``stem``.parquet or .csv in ``out``."""
     path = out / f"{stem}.{fmt}"
-    if fmt == "parquet":
-        frame.to_parquet(path, index=False)
-    else:
-        frame.to_csv(path, index=False)
+    with atomic(path) as tmp:
+        if fmt == "parquet":
+            frame.to_parquet(tmp, index=False)
+        else:
+            frame.to_csv(tmp, index=False)
     return path
 
 
@@ -49,8 +64,15 @@ def write_json(data: dict[str, Any], path: Path) -> Path:
         if isinstance(o, np.ndarray):
             return o.tolist()
         return str(o)
-    path.write_text(json.dumps(snap_zeros(data), indent=2, default=default))
+    with atomic(path) as tmp:
+        tmp.write_text(json.dumps(snap_zeros(data), indent=2, default=default))
     return path
+
+
+def log(out: Path, text: str) -> None:
+    """Append a time-stamped line to ``out``/run.log (what the run did, and why it stopped)."""
+    with (out / "run.log").open("a", encoding="utf-8") as fh:
+        fh.write(f"{time.strftime('%Y-%m-%d %H:%M:%S')} {text}\n")
 
 
 def _prepare(scenario: str | Path | Scenario | None) -> tuple[Scenario, Path | None]:
@@ -162,6 +184,9 @@ def run_sweep_scenario(scenario: str | Path | Scenario | None, out: str | Path,
                                                  f"EN 1991-2 dynamic check — {sc.bridge.name}",
                                                  design_speed_kmh=sw.design_speed_kmh).name
     write_json(summary, out / "summary.json")
+    if res.interrupted is not None:
+        from bridges.interrupt import Interrupted
+        raise Interrupted(res.interrupted)
     return res, summary
 
 
@@ -174,6 +199,7 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
     ``spawn``: open the recording in the rerun viewer once the files are written (a viewer that
     cannot start is a :class:`viz.viewer.ViewerWarning`); ``connect``: stream live to a running one."""
     from bridges.errors import SolverError
+    from bridges.interrupt import Interrupted, SignalStop
 
     from viz.recorder import RunRecorder
 
@@ -191,6 +217,8 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
     end = sc.run.duration or _auto_duration(sc, trains, drive)
     profiles = track_profiles(sc.irregularity, trains, end, base)
     out = _outdir(out)
+    write_json(to_mapping(sc), out / "scenario.json")     # the scenario as it was understood
+    log(out, f"train run of {sc.name!r}: {end:g} s simulated")
     for track, prof in profiles.items():             # the profiles used, next to the results
         prof.to_csv(out / f"irregularity_track{track}.csv")
     basis, t_build = modal_basis(sc)
@@ -199,12 +227,48 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
     model = build_model(trains, basis, irregularity=IrregularityHook(profiles) if profiles else None,
                         tread=sc.run.tread, spin=sc.run.spin, lateral=sc.run.lateral, ground_motion=drive,
                         support_drives=supports)
-    static_equilibrium(model)
+    try:
+        static_equilibrium(model)
+    except SolverError as exc:
+        log(out, f"solver error: {exc}")
+        raise
     t_assembly = time.perf_counter() - t0
     scene, deck_shapes = build_scene(model)
     rec_path = out / "recording.rrd" if sc.output.recording else None
-    with RunRecorder(rec_path, scene, rate_hz=sc.solver.recording_rate, deck_scale=sc.output.deck_scale,
-                     connect=connect) as rec:
+
+    def write(raw, final: bool = True) -> dict[str, Any]:
+        """summary.json and timeseries.nc of the histories ``raw`` (also the partial ones of a
+        flush, ``final`` False: no plot)."""
+        summary, ds = analyse(model, raw, end)
+        with atomic(out / "timeseries.nc") as tmp:
+            ds.to_netcdf(tmp, engine="h5netcdf")
+        summary = {"scenario": sc.name, "bridge": sc.bridge.name,
+                   "trains": [{"cars": [c.name for c in tr.cars], "track": tr.track, "direction": tr.direction,
+                               "speed_kmh": float(tr.profile.speed * 3.6), "profile": tr.profile.kind}
+                              for tr in trains],
+                   "frequencies_hz": [float(f) for f in basis.frequencies], "modes": basis.n_modes,
+                   "mode_labels": mode_labels(basis), "basis_build_s": t_build, "assembly_s": t_assembly, **summary,
+                   "earthquake": ({"kind": sc.earthquake.kind, "start_s": drive.t_start,
+                                   "pga_m_s2": [float(v) for v in drive.pga]}
+                                  if drive is not None else {"kind": "none"}),
+                   "irregularity": {"kind": sc.irregularity.kind, "spectrum": sc.irregularity.spectrum,
+                                    "files": [f"irregularity_track{k}.csv" for k in profiles]},
+                   "files": {"timeseries": "timeseries.nc", **({"recording": "recording.rrd"} if rec_path else {})},
+                   "variables": {k: dict(v.attrs) for k, v in ds.data_vars.items()}}
+        summary["verdicts"] = verdicts_dict(run_verdicts(summary, sc.sweep.track_type))
+        if final and sc.output.plots and "deck_displacement" in ds:
+            from viz.plots import plot_run
+
+            from .metrics import response_frame
+            speeds = ", ".join(f"{tr['speed_kmh']:g}" for tr in summary["trains"])
+            summary["files"]["plot"] = plot_run(response_frame(ds), out / "response.png",
+                                                f"{sc.name}: trains at {speeds} km/h — {sc.bridge.name}",
+                                                *_deck_limit(sc)).name
+        write_json(summary, out / "summary.json")
+        return summary
+
+    with SignalStop() as stop, RunRecorder(rec_path, scene, rate_hz=sc.solver.recording_rate,
+                                           deck_scale=sc.output.deck_scale, connect=connect) as rec:
         reader = FrameReader(model, deck_shapes)
 
         def on_frame(t: float) -> None:
@@ -212,36 +276,20 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
             if rec.wants(t_state):
                 rec.frame(t_state, *reader.read())
 
-        raw = simulate(model, end, sc.solver, progress=progress, on_frame=on_frame if rec.enabled else None)
-    summary, ds = analyse(model, raw, end)
-    ds.to_netcdf(out / "timeseries.nc", engine="h5netcdf")
-    summary = {"scenario": sc.name, "bridge": sc.bridge.name,
-               "trains": [{"cars": [c.name for c in tr.cars], "track": tr.track, "direction": tr.direction,
-                           "speed_kmh": float(tr.profile.speed * 3.6), "profile": tr.profile.kind}
-                          for tr in trains],
-               "frequencies_hz": [float(f) for f in basis.frequencies], "modes": basis.n_modes,
-               "mode_labels": mode_labels(basis), "basis_build_s": t_build, "assembly_s": t_assembly, **summary,
-               "earthquake": ({"kind": sc.earthquake.kind, "start_s": drive.t_start,
-                               "pga_m_s2": [float(v) for v in drive.pga]}
-                              if drive is not None else {"kind": "none"}),
-               "irregularity": {"kind": sc.irregularity.kind, "spectrum": sc.irregularity.spectrum,
-                                "files": [f"irregularity_track{k}.csv" for k in profiles]},
-               "files": {"timeseries": "timeseries.nc", **({"recording": "recording.rrd"} if rec_path else {})},
-               "variables": {k: dict(v.attrs) for k, v in ds.data_vars.items()}}
-    summary["verdicts"] = verdicts_dict(run_verdicts(summary, sc.sweep.track_type))
-    if sc.output.plots and "deck_displacement" in ds:
-        from viz.plots import plot_run
+        def on_flush(part) -> None:                    # what a killed run leaves behind
+            write(part, final=False)
+            rec.sync()
 
-        from .metrics import response_frame
-        speeds = ", ".join(f"{tr['speed_kmh']:g}" for tr in summary["trains"])
-        summary["files"]["plot"] = plot_run(response_frame(ds), out / "response.png",
-                                            f"{sc.name}: trains at {speeds} km/h — {sc.bridge.name}",
-                                            *_deck_limit(sc)).name
-    write_json(summary, out / "summary.json")
+        raw = simulate(model, end, sc.solver, progress=progress, on_frame=on_frame if rec.enabled else None,
+                       stop=stop, on_flush=on_flush, flush_interval=sc.output.flush_interval)
+    summary = write(raw)
+    log(out, f"{raw.status} at t = {raw.stop_time:.6g} s" + (f": {raw.cause}" if raw.cause else ""))
     if spawn:
         _open_viewer(rec_path, out)
     if raw.status == "stopped":
         raise SolverError(raw.stop_time, f"{raw.cause}; results up to then are in {out}")
+    if raw.status == "interrupted":
+        raise Interrupted(stop.signum)
     return summary
 
 
