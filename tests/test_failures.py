@@ -93,7 +93,7 @@ def test_a_bug_in_the_exudyn_moving_load_step_is_a_traceback(monkeypatch):
     def broken(self, s):
         return self.no_such_attribute
 
-    monkeypatch.setattr(moving_contact.MovingRailPoint, "update", broken)
+    monkeypatch.setattr(moving_contact.MovingRailForce, "move", broken)
     with pytest.raises(AttributeError, match="no_such_attribute"):
         solve_exudyn(basis, MovingLoadCase([0.0], [1e5], 50.0, tail=0.1))
 
@@ -110,7 +110,8 @@ def test_signal_stops_the_run_with_results_written(tmp_path, sig, code):
     out = tmp_path / "out"
     proc = launch("run", tiny(tmp_path, duration=30.0, speed=36.0), "--out", out)
     try:
-        assert wait_for_flush(proc, out, 0.5) is not None, proc.stderr.read() if proc.poll() is not None else ""
+        flushed = wait_for_flush(proc, out, 0.5)
+        assert flushed is not None, proc.stderr.read() if proc.poll() is not None else ""
         proc.send_signal(sig)
         t0 = time.monotonic()
         rc = proc.wait(timeout=30)
@@ -122,7 +123,9 @@ def test_signal_stops_the_run_with_results_written(tmp_path, sig, code):
     # stopping means: next step, then writing the files (the 2-core test box is shared: 5 s bound)
     assert waited < 5.0
     s = json.loads((out / "summary.json").read_text())
-    assert s["status"] == "interrupted" and 0.5 <= s["stop_time_s"] < 25.0
+    # flushes are spaced by wall time (≤ 10 % of it), so the first one may come late in a fast run:
+    # the stop lies between the flush seen and the end of the 30 s run
+    assert s["status"] == "interrupted" and flushed["simulated_s"] <= s["stop_time_s"] < 30.0
     assert signal.Signals(sig).name in s["stop_cause"]
     with xr.open_dataset(out / "timeseries.nc", engine="h5netcdf") as ds:
         assert abs(float(ds["time"][-1]) - s["stop_time_s"]) < 0.05
@@ -176,13 +179,13 @@ def test_numerical_blowup_is_a_solver_failure_not_a_derailment(tmp_path):
 
 
 def test_absurd_wheel_lift_is_a_blowup_whatever_the_lift_limit():
-    """A wheel 1 m above its rail is no physical state: with a lift limit that never triggers, the
+    """A wheel 1 m above its rail is no physical state: even with the largest lift limit allowed (0.5 m), the
     run must still not end as "completed"."""
     from trainmbs.simulation import RawHistories, SolverSettings, _numerical_blowup
     t = np.arange(5) * 0.01
     gap = np.array([[0.0], [0.0], [0.1], [5.0], [1e12]])
     raw = RawHistories(t, None, None, np.zeros((5, 1)) + 7e4, gap, np.zeros((5, 1)), np.zeros((5, 0, 3)))
-    cause = _numerical_blowup(None, raw, SolverSettings(derailment_lift=100.0), "completed")
+    cause = _numerical_blowup(None, raw, SolverSettings(derailment_lift=0.5), "completed")
     assert "t = 0.030 s" in cause and "no physical state" in cause
 
 
