@@ -285,8 +285,11 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
                 law = (dataclasses.replace(cp.law, ky=0.0, cy=0.0, stiffness=params.hertz_G ** -1.5)
                        if creep else cp.law)
                 wl = wheel_laws[k] if wheel_laws else None
+                # the guidance holds the marker at its rest position beside the rail (no preload);
+                # the profile contact takes the wheel's actual position relative to its rail
+                rest = float(cp.y - line.y) if wl is None else 0.0
                 rc = RailContact(mbs, bridge if isinstance(line, Line) else None, ground, line, cp.marker,
-                                 law, laws, s0, guidance, guide=not creep, wheel_law=wl)
+                                 law, laws, s0, guidance, guide=not creep, wheel_law=wl, lateral_rest=rest)
                 if wl is not None:
                     model.profile.attach(wl, rc)
                 model.contacts.append(ContactInfo(rc, cp, ti, ci, s0, train.track))

@@ -165,11 +165,18 @@ class RailContact:
     rail-top height of the approach track (equal to the bridge's rail height, so that there is no
     step at the abutments). Irregularities enter through :meth:`update` as an elevation ``r``
     added to the rail.
+
+    ``lateral_rest`` [m] is the lateral position of the wheel marker relative to the rail line in
+    the undisturbed car (0 for a wheel standing on its rail; −y_rail for a sprung mass or moving
+    mass whose one marker at the track centre stands on both rails): the lateral guidance holds
+    the marker there, so at rest it carries no force. Without it a centre marker pulls each rail
+    with k_y·y_rail (37.5 MN at 0.75 m): equal and opposite on the two rails, which cancels on a
+    rigid-section beam but squeezes the deck of a solid model and drives its bending modes.
     """
 
     def __init__(self, mbs: exu.MainSystem, bridge: BridgeBody | None, ground: int, line: Line,
                  wheel_marker: int, law: ContactLaw, laws: CompiledLaws, s0: float, guidance=None,
-                 guide: bool = True, wheel_law=None) -> None:
+                 guide: bool = True, wheel_law=None, lateral_rest: float = 0.0) -> None:
         self.mbs = mbs
         self.law = law
         self.line = line
@@ -179,13 +186,14 @@ class RailContact:
         self.wheel_law = wheel_law
         uf, self.conv_y, self.conv_z = wheel_law.user_function if wheel_law is not None else laws.law(law.kind)
         self.offset_z = law.radius
+        self.offset_y = float(lateral_rest)
         # the ground marker stays at x = 0: the approach connector's y/z components do not depend on
         # x, and the guidance takes the track coordinate s0 + travel(t) from its offset and time
         self.ground_marker = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=ground, localPosition=[0.0, line.y, line.z]))
         self.guide_connector = (add_guidance(mbs, self.ground_marker, wheel_marker, s0, law.kx, law.cx, guidance)
                                 if guide else None)
         self.ground_connector = mbs.AddObject(eii.ObjectConnectorCartesianSpringDamper(
-            markerNumbers=[self.ground_marker, wheel_marker], stiffness=k, damping=c, offset=[0.0, 0.0, law.radius],
+            markerNumbers=[self.ground_marker, wheel_marker], stiffness=k, damping=c, offset=self._offset(),
             springForceUserFunction=uf, visualization=eii.VCartesianSpringDamper(show=False)))
         self.point: MovingRailPoint | None = None
         self.bridge_connector = None
@@ -195,7 +203,7 @@ class RailContact:
             on = self.point.on_bridge
             self.bridge_connector = mbs.AddObject(eii.ObjectConnectorCartesianSpringDamper(
                 markerNumbers=[self.point.bridge_marker, wheel_marker], stiffness=k, damping=c,
-                offset=[0.0, 0.0, law.radius], springForceUserFunction=uf, activeConnector=on,
+                offset=self._offset(), springForceUserFunction=uf, activeConnector=on,
                 visualization=eii.VCartesianSpringDamper(show=False)))
         mbs.SetObjectParameter(self.ground_connector, "activeConnector", not on)
         self.on_bridge = on
@@ -246,12 +254,18 @@ class RailContact:
             mbs.SetObjectParameter(self.ground_connector, "activeConnector", not on)
             self.on_bridge = on
         if r != self.r or ry != self.ry:
-            off = [0.0, float(ry), self.offset_z + float(r)]   # the rail is r higher: the gap closes by r
+            off = self._offset(r, ry)
             mbs.SetObjectParameter(self.ground_connector, "offset", off)
             if self.bridge_connector is not None:
                 mbs.SetObjectParameter(self.bridge_connector, "offset", off)
             self.r, self.ry = r, ry
         self.s = s
+
+    def _offset(self, r: float = 0.0, ry: float = 0.0) -> list[float]:
+        """Connector offset [m] for rail irregularities r (up) and ry (left): the rail is r higher,
+        so the gap closes by r; the wheel marker rests ``lateral_rest`` beside the rail, which ry
+        moves to the left."""
+        return [0.0, self.offset_y + float(ry), self.offset_z + float(r)]
 
     @property
     def connectors(self) -> tuple[int, ...]:

@@ -58,7 +58,9 @@ class BodyInfo:
 class ContactPoint:
     """A point of the car that rolls or stands on a rail: body marker at the axle centre (or the
     spring unit's top), axle offset from the car centre along the car [m] (+ = front), rail 0 left
-    / 1 right, and its normal law. ``axle`` numbers the car's axles front to rear."""
+    / 1 right, and its normal law. ``axle`` numbers the car's axles front to rear; ``y`` [m] is the
+    marker's lateral position in the undisturbed car (the rail's for a wheel, the track centre's
+    for the one marker of a sprung or moving mass on both rails)."""
 
     marker: int
     offset: float
@@ -66,6 +68,7 @@ class ContactPoint:
     law: ContactLaw
     axle: int
     label: str
+    y: float
 
 
 @dataclass
@@ -207,7 +210,7 @@ class CarBuilder:
             law = ContactLaw("linear", MOVING_MASS_STIFFNESS, 0.0, 0.5)
             m = self.marker(body, (0, 0, 0))
             for rail in (0, 1):
-                car.contacts.append(ContactPoint(m, 0.0, rail, law, 0, f"{car.name}.ax0.{'LR'[rail]}"))
+                car.contacts.append(ContactPoint(m, 0.0, rail, law, 0, f"{car.name}.ax0.{'LR'[rail]}", yt))
             return
         s = v.secondary
         if v.unsprung_mass > 0:
@@ -223,7 +226,7 @@ class CarBuilder:
             m = self.marker(mass, (0, 0, 0))
         car.car_body, car.car_body_node = mass.body, mass.node
         for rail in (0, 1):
-            car.contacts.append(ContactPoint(m, 0.0, rail, law, 0, f"{car.name}.ax0.{'LR'[rail]}"))
+            car.contacts.append(ContactPoint(m, 0.0, rail, law, 0, f"{car.name}.ax0.{'LR'[rail]}", yt))
 
     def _rigid_bar(self, car, v, xc, yt, zr, vel, d, tread) -> None:
         s, lc, b = v.secondary, v.bogie_centre_distance / 2, v.contact_half_spacing
@@ -239,12 +242,12 @@ class CarBuilder:
                 law = self._wheel_law(v, tread, 0.0)
                 m = self.marker(wheel, (0, 0, 0))
                 for rail in (0, 1):
-                    car.contacts.append(ContactPoint(m, x, rail, law, axle, f"{car.name}.ax{axle}.{'LR'[rail]}"))
+                    car.contacts.append(ContactPoint(m, x, rail, law, axle, f"{car.name}.ax{axle}.{'LR'[rail]}", yt))
             else:
                 law = ContactLaw("linear", s.kz / 2, s.cz / 2, UNIT_HEIGHT)
                 for rail, y in ((0, b), (1, -b)):
                     m = self.marker(bar, (x, y, 0.0))
-                    car.contacts.append(ContactPoint(m, x, rail, law, axle, f"{car.name}.ax{axle}.{'LR'[rail]}"))
+                    car.contacts.append(ContactPoint(m, x, rail, law, axle, f"{car.name}.ax{axle}.{'LR'[rail]}", yt + y))
 
     def _bogie_car(self, car, v, xc, yt, zr, vel, d, tread) -> None:
         lc = v.bogie_centre_distance / 2
@@ -284,7 +287,7 @@ class CarBuilder:
                             (p.kx, p.ky, p.kz), (p.cx, p.cy, p.cz))
             for rail, y in ((0, v.contact_half_spacing), (1, -v.contact_half_spacing)):
                 car.contacts.append(ContactPoint(self.marker(ws, (0, y, 0)), x + xw - xc, rail, law, axle,
-                                                 f"{car.name}.ax{axle}.{'LR'[rail]}"))
+                                                 f"{car.name}.ax{axle}.{'LR'[rail]}", yt + y))
             if planar:
                 self.planar(ws)
             axle += 1
