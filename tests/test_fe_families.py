@@ -165,7 +165,7 @@ def run_train(basis: ModalBasis, method: str, **earthquake) -> dict:
     scene, _ = build_scene(model)
     raw = simulate(model, sc.run.duration, sc.solver)
     summary, _ = analyse(model, raw, sc.run.duration)
-    return {"summary": summary, "scene": scene.bridge}
+    return {"summary": summary, "scene": scene.bridge, "raw": raw}
 
 
 QUAKE = {"kind": "synthetic", "pga": 1.0, "duration": 1.0, "t1": 0.1, "t2": 0.5, "c": 2.0, "seed": 3,
@@ -191,6 +191,72 @@ def test_train_runs_on_every_family_and_reduction(bases, family, quake):
     a = runs["fixed"]["summary"]["deck"]["peak_m"]["span0.mid.uz"]
     b = runs["craig_bampton"]["summary"]["deck"]["peak_m"]["span0.mid.uz"]
     assert b == pytest.approx(a, rel=1e-4)
+
+
+def sprung_mass_reference(basis: ModalBasis, t: np.ndarray, x0: float, v: float) -> tuple[np.ndarray, np.ndarray]:
+    """Independent modal solution of the Biggs sprung mass (M = 5750 kg, k = 1595 kN/m, no
+    damping; Biggs 1964) standing with half its spring on each rail line of ``basis``, at
+    x = x0 + v·t [m] (v in m/s): the basis's own modes (unit modal mass, modal damping ζ) with the
+    vertical mode values along each rail taken as the quadratic through each segment's three mesh
+    points (the Hex20 edge field), integrated by scipy at tight tolerance. Only the vertical wheel
+    load acts on the deck. Returns the modal coordinates (nt × n) and the wheel force per rail [N]
+    (compression positive)."""
+    from scipy.integrate import solve_ivp
+    from trainmbs.vehicle_types import GRAVITY
+    M, k = 5750.0, 1595e3
+    n, w, zeta = basis.n_modes, basis.omega, basis.damping_ratios
+    X, Z = basis.points[:, 0], basis.shapes[2::3]
+    rails = []
+    for rail in (0, 1):
+        segs = basis.rail_line(0, rail).segments
+        coef = np.array([np.polyfit(X[p], Z[p], 2) for p in segs])          # (segment, power, mode)
+        rails.append((X[segs[:, 0]], X[segs[-1, 2]], coef))
+
+    def phi(x: float) -> list[np.ndarray]:
+        out = []
+        for starts, end, coef in rails:
+            if x < starts[0] or x > end:
+                out.append(np.zeros(n))
+                continue
+            c = coef[min(np.searchsorted(starts, x, side="right") - 1, len(starts) - 1)]
+            out.append((c[0] * x + c[1]) * x + c[2])
+        return out
+
+    def rhs(tt, y):
+        q, qd, z, zd = y[:n], y[n:2 * n], y[2 * n], y[2 * n + 1]
+        P = phi(x0 + v * tt)
+        f = [0.5 * k * (z - p @ q) for p in P]            # unit tension: pulls the rail up, the mass down
+        qdd = -w**2 * q - 2 * zeta * w * qd + sum(fi * p for fi, p in zip(f, P))
+        return np.r_[qd, qdd, zd, -GRAVITY - sum(f) / M]
+
+    y0 = np.r_[np.zeros(2 * n), -M * GRAVITY / k, 0.0]       # at rest on the rigid approach
+    sol = solve_ivp(rhs, (0.0, t[-1]), y0, t_eval=t, rtol=1e-9, atol=1e-13, method="DOP853", max_step=1e-3)
+    q = sol.y[:n].T
+    wheel = np.array([-0.5 * k * (y[2 * n] - phi(x0 + v * tt)[0] @ y[:n]) for tt, y in zip(sol.t, sol.y.T)])
+    return q, wheel
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+def test_sprung_mass_run_vs_independent_modal_solution(bases, family):
+    """The Biggs sprung mass at 72 km/h onto and over the span (train-run path: contacts on moving
+    rail points, lateral guidance) against :func:`sprung_mass_reference` on the same basis: midspan
+    deflection within 1 % of its peak and wheel force within 0.1 % of the static load (measured
+    ≤ 0.11 % and 0.0003 % on every family: generalized-α at h = 1 ms, ρ∞ = 0.8, on modes up to
+    64 Hz); the lateral guidance forces, which the reference leaves out, stay below 1 % of the
+    wheel load (measured 0.07 % on the solid, from the deck's lateral motion at the rails). Fails
+    if anything but the vertical wheel load reaches the deck: before the guidance held the sprung
+    mass's centre marker at its rest position beside each rail, each rail was pulled with
+    k_y·0.75 m = 37.5 MN (cancelling on the beam's rigid section), which the solid deck's bending
+    modes felt (midspan +1.34 mm against the 0.07 mm static deflection)."""
+    b = bases(family, "fixed")
+    raw = run_train(b, "fixed")["raw"]
+    q_ref, wheel_ref = sprung_mass_reference(b, raw.t, -1.0, 20.0)
+    mid, mid_ref = raw.q @ midspan_z(b), q_ref @ midspan_z(b)
+    peak = np.max(np.abs(mid_ref))
+    assert np.max(np.abs(mid - mid_ref)) < 0.01 * peak
+    static = 5750.0 * 9.81 / 2
+    assert np.max(np.abs(raw.Q - wheel_ref[:, None])) < 1e-3 * static
+    assert np.max(np.abs(raw.Y)) < 1e-2 * static
 
 
 @pytest.mark.parametrize("family", FAMILIES)
