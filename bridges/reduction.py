@@ -34,7 +34,10 @@ def _eig_dense(k: sp.spmatrix, m: sp.spmatrix, n: int) -> tuple[np.ndarray, np.n
 
 
 def _eig_sparse(k: sp.spmatrix, m: sp.spmatrix, n: int, shift: float) -> tuple[np.ndarray, np.ndarray]:
-    w, v = spla.eigsh(k.tocsc(), k=n, M=m.tocsc(), sigma=shift, which="LM")
+    # a fixed, generic start vector: ARPACK's random one made near-degenerate pairs (e.g. a box
+    # girder's torsion and distortion modes) come out in different mixtures from run to run
+    v0 = np.random.default_rng(0).standard_normal(k.shape[0])
+    w, v = spla.eigsh(k.tocsc(), k=n, M=m.tocsc(), sigma=shift, which="LM", v0=v0)
     order = np.argsort(w)
     return w[order], v[:, order]
 
