@@ -11,6 +11,7 @@ Statistics (why the tolerances hold with margin; measured values are in the comm
   L = 8·2π/ΔΩ averages to ~1/(2π·8) of their size. Measured per-seed RMS deviation ≤ 1.2 %; the mean
   of 4 seeds is within 0.7 % (Sato; ≤ 0.45 % for the others), so 2 % is > 4 standard deviations.
 """
+import dataclasses
 import math
 
 import numpy as np
@@ -355,12 +356,19 @@ def test_generator_input_errors():
 
 
 def test_csv_writer_refuses_a_non_finite_profile_and_round_trips_a_finite_one(tmp_path):
-    """A NaN defect field (accepted by the defect, NaN in the sampled profile) used to be written
-    as 'nan' cells that from_csv then rejected: the writer must refuse before writing (no file
-    left), naming the position; the same profile with a finite defect round-trips exactly."""
+    """A NaN defect field (NaN in the sampled profile) used to be written as 'nan' cells that
+    from_csv then rejected: the writer must refuse before writing (no file left), naming the
+    position; the same profile with a finite defect round-trips exactly. (Defects now refuse NaN
+    fields themselves; the NaN one is made here past that check, as code building defects could.)"""
     x = np.linspace(0.0, 10.0, 41)
     base = ir.TrackIrregularity(x, np.zeros((4, x.size)), None, (), "flat")
-    bad = base.with_defects(ir.CosineDip(depth=float("nan"), length=1.0, position=5.0))
+    nan_dip = object.__new__(ir.CosineDip)
+    for name, value in dict(depth=float("nan"), length=1.0, position=5.0).items():
+        object.__setattr__(nan_dip, name, value)
+    for f in dataclasses.fields(ir.CosineDip):             # the other fields at their defaults
+        if not hasattr(nan_dip, f.name):
+            object.__setattr__(nan_dip, f.name, f.default)
+    bad = base.with_defects(nan_dip)
     with pytest.raises(DefinitionError, match=r"irregularity.defects.*x = 4\.5 m"):
         bad.to_csv(tmp_path / "bad.csv")
     assert list(tmp_path.iterdir()) == []
