@@ -82,6 +82,7 @@ def test_truncated_or_empty_cache_entry_is_rebuilt(keep):
     _damage_and_reload(lambda data: data[:int(keep * len(data))])
 
 
+@pytest.mark.slow
 def test_bit_flipped_cache_entries_are_rebuilt():
     """Single-bit flips all over the file (20 places spread over it): each is a miss or — for the
     few header bytes no checksum covers (timestamps, local-header copies) — a hit with the intact

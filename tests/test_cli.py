@@ -57,6 +57,7 @@ def test_run_writes_summary_table_and_plot(tmp_path):
     assert "deck(3,1.5).az" in table and "deck(3,1.5).az" in s["variables"]
 
 
+@pytest.mark.slow
 def test_python_runner_with_exudyn_solver_and_parquet(tmp_path):
     s = run_moving_load(write(tmp_path, solver="exudyn", fmt="parquet"), tmp_path / "o")
     t = pd.read_parquet(tmp_path / "o" / "results.parquet")

@@ -74,6 +74,7 @@ def test_earthquake_section_errors(eq, field):
     assert exc.value.field == field
 
 
+@pytest.mark.slow
 def test_quake_map_grid_allowable_speeds_and_idle_train(tmp_path):
     """2 PGAs × 2 speeds (idle and 36 km/h), one car on a 25 m span, 2 s synthetic lateral +
     vertical quake: a weak quake is safe at both speeds, a violent one (20 m/s², the ground drops
@@ -122,6 +123,7 @@ def test_wave_passage_needs_a_craig_bampton_bridge():
     assert exc.value.field == "earthquake.wave_speed"
 
 
+@pytest.mark.slow
 def test_craig_bampton_bridge_train_run_matches_support_fixed_basis(tmp_path):
     """The same car crossing the span on the support-fixed basis and on a Craig–Bampton basis
     (supports held through the constraint coordinates): same midspan deflection within 1 %; and a

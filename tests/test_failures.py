@@ -100,6 +100,7 @@ def test_a_bug_in_the_exudyn_moving_load_step_is_a_traceback(monkeypatch):
 
 # ------------------------------------------------------------------ 2: Ctrl-C and SIGTERM
 @pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+@pytest.mark.slow
 def test_signal_stops_the_run_with_results_written(tmp_path, sig, code):
     """SIGINT/SIGTERM during the integration of a 30 s run: the process exits within seconds with
     130/143, summary.json says "interrupted" at the time reached, the time series ends there and
@@ -135,6 +136,7 @@ def test_signal_stops_the_run_with_results_written(tmp_path, sig, code):
 
 
 # ------------------------------------------------------------------ 3: SIGKILL keeps the flushed results
+@pytest.mark.slow
 def test_killed_run_keeps_results_up_to_the_last_flush(tmp_path):
     """kill -9 after the run has flushed ≥ 1 s (flush_interval 0.25 s): summary.json (status
     "running"), timeseries.nc and recording.rrd are readable and hold data up to the flushed time.

@@ -53,6 +53,7 @@ def default_with_irregularity(track_class):
     return scenario_from_mapping(d)
 
 
+@pytest.mark.slow
 def test_car_body_acceleration_grows_from_fra_class_6_to_4(tmp_path):
     """The default train (8 ICE3-type 3D cars, 300 km/h) over the default viaduct and its
     approaches, the same seed for every class (wavelengths 5–150 m, where car bodies respond):

@@ -19,6 +19,7 @@ lateral creepage and of the creepage magnitude in the saturation; measured 1.9 %
 import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
+import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, fsolve
 from wheelset_rig import B, R0, W, rig_settings, wheelset_rig
@@ -81,6 +82,7 @@ def low_speed_limit(tab, x, amp, mu=0.3):
     return solve_ivp(rhs, (0.0, x[-1]), (amp, 0.0), t_eval=x, rtol=1e-7, atol=1e-10, max_step=0.05).y[0]
 
 
+@pytest.mark.slow
 def test_s1002_free_wheelset_follows_the_nonlinear_low_speed_limit():
     amp, v = 3e-3, 1.0
     tab = wheel_table()
@@ -133,6 +135,7 @@ def test_3d_car_in_profile_mode_keeps_its_loads_and_recentres_after_a_kick():
     assert max(y_end) < model.flange_clearance
 
 
+@pytest.mark.slow
 def test_profile_contact_forces_reach_the_deck_where_the_wheels_are():
     """An ICE3 trailer in ``lateral="profile"`` crosses a 25 m box girder (6 modes: vertical, lateral at
     12.3 Hz, torsion at 25.4 Hz, ...) over a 3 mm/12 m lateral rail sinusoid. The deck's modal

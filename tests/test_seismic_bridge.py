@@ -74,6 +74,7 @@ def test_pga_scaling_is_exact_and_keeps_ratios():
     assert np.allclose(g2.acc, gm.acc * 0.5, rtol=1e-12)
 
 
+@pytest.mark.slow
 def test_synthetic_psd_matches_clough_penzien_target():
     """Stationary part (no envelope: t1 → 0, t2 → end) of a long synthetic record: Welch estimate of
     the one-sided PSD vs 2·S_CP scaled by the same factor, compared by the band integral between

@@ -90,6 +90,7 @@ def run_vehicle(name, v, t_end):
     return raw.t, mid, acc, lead
 
 
+@pytest.mark.slow
 def test_biggs_sprung_mass_vs_modal_solution():
     v = 100 / 3.6
     t_end = L / v
@@ -104,6 +105,7 @@ def test_biggs_sprung_mass_vs_modal_solution():
     assert np.max(np.abs(acc - ar_i)) < 0.05 * np.max(np.abs(ar))
 
 
+@pytest.mark.slow
 def test_rigid_bar_with_pitching_vs_modal_solution():
     veh = load_vehicle("RIGID-BAR")
     v = 100 / 3.6
