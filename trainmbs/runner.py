@@ -203,6 +203,7 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
 
     from viz.recorder import RunRecorder
 
+    from . import comfort  # noqa: F401  (scipy.signal, ~2 s: loaded now, not inside the first flush's timing)
     from .assembly import build_model, static_equilibrium
     from .metrics import analyse
     from .recording import FrameReader, build_scene

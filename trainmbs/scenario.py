@@ -166,7 +166,7 @@ class Output:
     ``recording`` (rerun .rrd of train runs) with the deck drawn ``deck_scale`` times deformed;
     ``flush_interval`` [s of simulated time]: a train run rewrites summary.json (status "running")
     and timeseries.nc and flushes the recording this often (less often when flushing would take
-    more than ~10 % of the wall time), so a killed run keeps its results up to the last flush."""
+    more than ~3 % of the wall time), so a killed run keeps its results up to the last flush."""
 
     format: Literal["parquet", "csv"] = "parquet"
     plots: bool = True

@@ -70,8 +70,12 @@ class SolverSettings:
         return s
 
 
-#: wall time between two flushes ≥ this × the last flush's own cost (flushing ≤ ~10 % of a run)
-FLUSH_SPACING = 9.0
+#: wall time between two flushes ≥ this × the last flush's own cost (flushing ≤ ~3 % of a run: on the
+#: default scenario 1 s flushes at the 10 % bound cost 11 % of the RTF, 0.41 against 0.46)
+FLUSH_SPACING = 32.0
+#: no flush in the first seconds of wall time [s]: a run killed then loses only those seconds, and
+#: short runs (tests, examples) do not pay a flush (its first one costs ~1 s on the default scenario)
+FIRST_FLUSH_WALL = 5.0
 
 
 @dataclass
@@ -208,8 +212,9 @@ def simulate(model: Model, end_time: float, settings: SolverSettings,
     ``stop``: SIGINT/SIGTERM end the run at the next step with status "interrupted" (the caller
     raises :class:`bridges.interrupt.Interrupted` after writing the results). ``on_flush`` receives
     the histories so far (status "running") every ``flush_interval`` simulated seconds — or less
-    often, so that flushing takes at most 1/(1 + FLUSH_SPACING) of the wall time — so a killed
-    process leaves results up to its last flush. An exception of the model code itself (a bug, not
+    often, so that flushing takes at most 1/(1 + FLUSH_SPACING) of the wall time, and not in the
+    first FIRST_FLUSH_WALL seconds of wall time — so a killed process leaves results up to its last
+    flush. An exception of the model code itself (a bug, not
     solver trouble) propagates with its traceback."""
     mbs = model.mbs
     sensors = _sensors(model)
@@ -217,7 +222,7 @@ def simulate(model: Model, end_time: float, settings: SolverSettings,
     es = settings.exudyn(end_time)
     steps = [0]
     every = max(1, int(end_time / settings.step / 200))
-    next_flush, flush_wall = [flush_interval], [0.0]
+    next_flush, flush_wall = [flush_interval], [time.perf_counter() + FIRST_FLUSH_WALL]
 
     derailed: dict = {}
 
