@@ -33,8 +33,11 @@ def _watch(parent: int) -> None:
 
 
 def _init_worker(parent: int) -> None:
-    """Pool initializer: ignore SIGINT, die with the parent."""
+    """Pool initializer: ignore SIGINT, die quietly on SIGTERM (the parent's own interrupt handler,
+    inherited through fork, would print a traceback when the pool is terminated), die with the
+    parent."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if sys.platform.startswith("linux"):
         try:
             ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL))

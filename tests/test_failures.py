@@ -340,3 +340,18 @@ def test_interrupted_sweep_writes_the_trains_finished_so_far(tmp_path, monkeypat
     table = pd.read_csv(out / "sweep.csv")
     assert set(table["train"]) == {"HSLM-A1"} and len(table) == 3
     assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"
+
+
+def test_a_finished_pool_ends_its_workers_quietly():
+    """A sweep's pool is terminated (SIGTERM to the workers) when it is done; the workers had
+    inherited the parent's interrupt handler through fork, so a worker caught waiting for a task
+    printed an ``Interrupted: SIGTERM`` traceback at the end of a successful `trainmbs sweep`. The
+    workers' SIGTERM handler must be the default one (the test asks the workers themselves)."""
+    code = ("import signal\n"
+            "from bridges.interrupt import SignalStop\n"
+            "from bridges.pool import map_jobs\n"
+            "with SignalStop():\n"
+            "    print(map_jobs(signal.getsignal, [signal.SIGTERM] * 2, 2) == [signal.SIG_DFL] * 2)\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60,
+                         cwd=Path(__file__).resolve().parents[1])
+    assert res.returncode == 0 and res.stdout.strip() == "True", res.stderr
