@@ -128,6 +128,7 @@ def _reference(name: str) -> tuple[np.ndarray, np.ndarray]:
     return klingel_reference(y, dr, AMPLITUDES)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(GRIDS))
 def test_integration_within_en15302_band(name):
     """The default method (Annex B, nonlinear integration about the oscillation's own centre) is within

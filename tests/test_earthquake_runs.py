@@ -24,6 +24,7 @@ def scenario(**eq):
     return scenario_from_mapping(d)
 
 
+@pytest.mark.slow
 def test_synthetic_quake_run_reports_the_motion_and_the_train_rides_it(tmp_path):
     from trainmbs.runner import run_trains
     s = run_trains(scenario(kind="synthetic", pga=2.0, duration=3.0, t1=0.3, t2=1.5, c=1.0, seed=2,
@@ -144,6 +145,7 @@ def test_craig_bampton_bridge_train_run_matches_support_fixed_basis(tmp_path):
     assert q["status"] == "completed"
 
 
+@pytest.mark.slow
 def test_own_record_per_support(tmp_path):
     """Each bearing line of a CB span driven by its own record (here: still ground under one end,
     a lateral sine under the other): the run completes, and a wrong number of records is a clear
@@ -189,6 +191,7 @@ def _finite_safety(s: dict, h_limit: float = 1e6) -> None:
     assert np.isfinite(rs["derailment_quotient_2m"]["value"])
 
 
+@pytest.mark.slow
 def test_lateral_quake_safety_comes_from_the_wheels_own_contact_forces(tmp_path):
     """0.3 g lateral at 1.5 Hz: the car rides it; the safety quantities are those of the full
     contact — the wheels move relative to the rails into flange contact (the guidance model would
@@ -204,6 +207,7 @@ def test_lateral_quake_safety_comes_from_the_wheels_own_contact_forces(tmp_path)
     assert max(a["H_max_N"] for a in rs["axles"]) > 10e3
 
 
+@pytest.mark.slow
 def test_strong_lateral_quake_derails_the_car_with_a_clean_verdict(tmp_path):
     """1 g lateral at 1.5 Hz throws the car off the rails: a flange climbs over the rail crown and the
     run ends with the verdict "derailed", the wheel and the time; the safety results up to then are

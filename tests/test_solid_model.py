@@ -156,6 +156,7 @@ def test_element_matrices_equal_skfem_asm():
     assert np.allclose(m, m_ref, rtol=0, atol=1e-12 * abs(m_ref).max())
 
 
+@pytest.mark.slow
 def test_chain_continuous_elastic_and_craig_bampton_smoke():
     # coarse 2 × 12 m; reactions of every span sum to the unit load
     common = dict(model="solid", damping=MODAL, mesh=Mesh(solid_element_length=3.0),
