@@ -161,6 +161,7 @@ def _jump_near(y: np.ndarray, dr: np.ndarray, at: float, reach: float = 5e-4) ->
     return bool(np.any(steep & (y[1:] > at - reach) & (y[:-1] < at + reach)))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(GRIDS))
 def test_regression_about_own_centre(name):
     """Annex C regression over the cycle about its own centre: within the Annex F band of the

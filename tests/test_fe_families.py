@@ -259,6 +259,7 @@ def test_sprung_mass_run_vs_independent_modal_solution(bases, family):
     assert np.max(np.abs(raw.Y)) < 1e-2 * static
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("family", FAMILIES)
 def test_train_under_wave_passage_runs_on_craig_bampton(bases, family):
     """Multi-support input through the train-run path: each bearing line its own delayed record."""
