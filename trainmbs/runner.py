@@ -278,8 +278,8 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
                 rec.frame(t_state, *reader.read())
 
         def on_flush(part) -> None:                    # what a killed run leaves behind
-            write(part, final=False)
-            rec.sync()
+            rec.sync()                                 # first: a "running" summary implies the recording
+            write(part, final=False)                   # holds the same times (kill -9 right after it)
 
         raw = simulate(model, end, sc.solver, progress=progress, on_frame=on_frame if rec.enabled else None,
                        stop=stop, on_flush=on_flush, flush_interval=sc.output.flush_interval)
