@@ -74,7 +74,7 @@ class SolverSettings:
 #: default scenario 1 s flushes at the 10 % bound cost 11 % of the RTF, 0.41 against 0.46)
 FLUSH_SPACING = 32.0
 #: no flush in the first seconds of wall time [s]: a run killed then loses only those seconds, and
-#: short runs (tests, examples) do not pay a flush (its first one costs ~1 s on the default scenario)
+#: short runs (tests, examples) do not pay a flush (~0.6 s each on the default scenario)
 FIRST_FLUSH_WALL = 5.0
 
 
