@@ -18,7 +18,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from .definition import Bearing, BridgeDefinition
-from .errors import DefinitionError
+from .base.errors import DefinitionError
 from .modal_basis import DeckGeometry, FFRFInertia, Line, ModalBasis, Response, ffrf_from_mass_points
 from .reduction import bearing_supports, craig_bampton, modal_damping, support_fixed_modes
 

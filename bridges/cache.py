@@ -21,7 +21,7 @@ from typing import Callable
 
 from .definition import BridgeDefinition
 from .modal_basis import FORMAT_VERSION, ModalBasis
-from .schema import to_mapping
+from .base.schema import to_mapping
 
 #: bump when a model builder changes its results for the same definition
 BUILDER_VERSION = 2

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-from .errors import DefinitionError
-from .schema import check, check_choice, from_mapping, load_toml, spec
+from .base.errors import DefinitionError
+from .base.schema import check, check_choice, from_mapping, load_toml, spec
 
 BearingKind = Literal["pinned", "roller", "elastic"]
 

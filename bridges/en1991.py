@@ -11,7 +11,7 @@ from typing import Iterable
 
 import numpy as np
 
-from .errors import DefinitionError
+from .base.errors import DefinitionError
 
 # EN 1991-2 Table 6.6: (zeta [%] for L >= 20 m, slope [% per m] below 20 m).
 _TABLE_6_6: dict[str, tuple[float, float]] = {

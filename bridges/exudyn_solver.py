@@ -15,7 +15,7 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
 
-from .errors import SolverError
+from .base.errors import SolverError
 from .ffrf import SOLVER_FAILURES, add_bridge
 from .modal_basis import ModalBasis
 from .moving_contact import MovingRailForce, allocation_warning_off

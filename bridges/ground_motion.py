@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import DefinitionError
-from .schema import quote, read_text
+from .base.errors import DefinitionError
+from .base.schema import quote, read_text
 
 G = 9.80665  # m/s² per g (PEER records are in g)
 

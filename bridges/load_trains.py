@@ -30,8 +30,8 @@ from typing import Any, Iterable
 
 import numpy as np
 
-from .errors import DefinitionError
-from .schema import load_toml, read_text
+from .base.errors import DefinitionError
+from .base.schema import load_toml, read_text
 
 _HSLM_FILE = "hslm.toml"
 _CSV_HEADERS = (("position_m", "load_N"), ("position", "load"))

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import DefinitionError
+from .base.errors import DefinitionError
 from .modal_basis import ModalBasis
 
 

@@ -16,7 +16,7 @@ import scipy.sparse.linalg as spla
 
 from . import en1991
 from .definition import Damping, ModeSelection
-from .errors import DefinitionError
+from .base.errors import DefinitionError
 from .modal_basis import Support
 
 

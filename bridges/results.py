@@ -17,7 +17,7 @@ import pandas as pd
 
 from .modal_basis import ModalBasis
 from .moving_loads import MovingLoadCase
-from .units import with_unit
+from .base.units import with_unit
 
 
 def deck_accel_indices(basis: ModalBasis) -> np.ndarray:

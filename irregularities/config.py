@@ -28,8 +28,8 @@ from typing import Any, Literal, Mapping
 
 import numpy as np
 
-from bridges.errors import DefinitionError
-from bridges.schema import check, check_choice, from_mapping, spec
+from bridges.base.errors import DefinitionError
+from bridges.base.schema import check, check_choice, from_mapping, spec
 
 from .defects import DIRECTIONS, RAIL_CHOICES, CosineDip, Sinusoid, Step
 from .profiles import TrackIrregularity, default_bins, ifft_profile, spectral_representation

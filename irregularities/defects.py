@@ -13,8 +13,8 @@ from typing import Protocol, Union
 
 import numpy as np
 
-from bridges.errors import DefinitionError
-from bridges.schema import check, check_choice, spec
+from bridges.base.errors import DefinitionError
+from bridges.base.schema import check, check_choice, spec
 
 DIRECTIONS = ("vertical", "lateral")
 RAIL_CHOICES = ("both", "left", "right")

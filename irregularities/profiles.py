@@ -29,8 +29,8 @@ from typing import Sequence
 
 import numpy as np
 
-from bridges.errors import DefinitionError
-from bridges.schema import read_text
+from bridges.base.errors import DefinitionError
+from bridges.base.schema import read_text
 
 from .defects import Defect, rail_contribution
 from .spectra import Spectrum

@@ -22,8 +22,8 @@ from typing import Any, Callable, Sequence
 import numpy as np
 import tomllib
 
-from bridges.errors import DefinitionError
-from bridges.schema import check_choice, read_text
+from bridges.base.errors import DefinitionError
+from bridges.base.schema import check_choice, read_text
 
 COMPONENTS = ("vertical", "alignment", "cross_level", "gauge")
 """Irregularity components: vertical profile, alignment (lateral), cross-level (height difference

@@ -22,7 +22,7 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from bridges import ground_motion, load_trains
-from bridges.errors import DefinitionError
+from bridges.base.errors import DefinitionError
 from irregularities import spectra
 from irregularities.profiles import TrackIrregularity
 from trainmbs import runner

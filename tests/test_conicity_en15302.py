@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bridges.errors import DefinitionError
+from bridges.base.errors import DefinitionError
 from trainmbs.wheel_rail import equivalent_conicity
 
 #: the project's shared reference folder sits beside the checkout (``../shared``), also in CI

@@ -22,7 +22,7 @@ import math
 import numpy as np
 import pytest
 
-from bridges.errors import DefinitionError
+from bridges.base.errors import DefinitionError
 from trainmbs import comfort, creep, safety
 
 # ============================================================================ Kalker coefficients

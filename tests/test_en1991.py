@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bridges.errors import DefinitionError
+from bridges.base.errors import DefinitionError
 from bridges import en1991 as en
 
 REL = 1e-12

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import irregularities as ir
-from bridges.errors import DefinitionError
-from bridges.schema import load_toml
+from bridges.base.errors import DefinitionError
+from bridges.base.schema import load_toml
 
 
 # --- defects ----------------------------------------------------------------------------------------

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 import irregularities as ir
-from bridges.errors import DefinitionError
+from bridges.base.errors import DefinitionError
 from irregularities.profiles import default_bins, uniforms
 
 TWO_PI = 2.0 * math.pi

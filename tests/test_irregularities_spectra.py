@@ -10,7 +10,7 @@ import pytest
 from scipy.integrate import quad
 
 import irregularities as ir
-from bridges.errors import DefinitionError
+from bridges.base.errors import DefinitionError
 
 TWO_PI = 2.0 * math.pi
 

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from bridges.schema import load_toml
+from bridges.base.schema import load_toml
 from irregularities import DefectConfig, IrregularityConfig
 from trainmbs.assembly import build_model, static_equilibrium
 from trainmbs.consist import SpeedProfile, Train

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bridges.errors import DefinitionError
+from bridges.base.errors import DefinitionError
 from bridges import load_trains as lt
 
 TOL = 1e-9  # [m]
@@ -131,7 +131,7 @@ def test_available_trains():
 
 def test_library_files_have_source_and_description():
     folder = Path(lt.__file__).parent / "data" / "trains"
-    from bridges.schema import load_toml
+    from bridges.base.schema import load_toml
     files = [f for f in folder.glob("*.toml") if f.name != "hslm.toml"]
     assert len(files) >= 3
     for f in files:

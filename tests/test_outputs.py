@@ -57,7 +57,7 @@ DIMENSIONLESS = {"daf", "dQ_over_Q", "yq_max", "yq_2m_max", "dq_q_max", "ratio",
 def unitless_numbers(data, path=(), unit=None):
     """Paths of numbers that have neither a unit suffix (own key or an enclosing block's) nor a
     dimensionless key."""
-    from bridges.units import key_unit
+    from bridges.base.units import key_unit
     bad = []
     if isinstance(data, dict):
         for k, v in data.items():
@@ -88,7 +88,7 @@ def no_spelling_variants(data):
 def test_snap_zeros_uses_the_scale_of_each_unit():
     """ZERO_FLOOR = 1e-9 of the unit's scale: 1e-4 N (wheel load 1e5 N), 1e-2 N·m, ~1e-8 m/s², 1e-9
     for ratios; values above stay exactly as they are."""
-    from bridges.units import snap_zeros
+    from bridges.base.units import snap_zeros
     out = snap_zeros({"H_N": 8.9e-8, "P0_N": 2e-3, "lateral_m_s2": 6.6e-13, "yq": 5.7e-13, "dq": 0.056,
                       "peak_Nm": {"span0.mid.Mx": 3e-3, "span0.mid.My": 2.3e6}, "lift_s": [[1e-3, 0.5]]})
     assert out == {"H_N": 0.0, "P0_N": 2e-3, "lateral_m_s2": 0.0, "yq": 0.0, "dq": 0.056,

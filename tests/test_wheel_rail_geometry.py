@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy.optimize import fsolve
 
-from bridges.errors import DefinitionError
+from bridges.base.errors import DefinitionError
 from trainmbs.wheel_rail import (ConicalWheelProfile, RailProfile, TrackSpec, WheelsetSpec,
                                  contact_table, equivalent_conicity, hertz, klingel_wavelength,
                                  load_wheel_profile, manchester_table, rail_60e1, s1002,

@@ -16,7 +16,7 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
 
-from bridges.errors import SolverError
+from bridges.base.errors import SolverError
 from bridges.ffrf import SOLVER_FAILURES, BridgeBody, add_bridge
 from bridges.modal_basis import Line, ModalBasis
 from bridges.moving_contact import MovingRailPoint

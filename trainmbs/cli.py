@@ -11,8 +11,8 @@ from typing import Callable, Iterator
 
 import numpy as np
 
-from bridges.errors import DefinitionError, SolverError
-from bridges.schema import check_number, quote
+from bridges.base.errors import DefinitionError, SolverError
+from bridges.base.schema import check_number, quote
 
 EXIT_VERDICT_FAILED = 4
 """Exit code of a run, sweep or quake map that completed but whose verdict failed (0: all passed,

@@ -30,8 +30,8 @@ from typing import Any, Literal
 import numpy as np
 from scipy import signal
 
-from bridges.errors import DefinitionError
-from bridges.schema import check, check_choice, from_mapping, load_toml, spec
+from bridges.base.errors import DefinitionError
+from bridges.base.schema import check, check_choice, from_mapping, load_toml, spec
 
 Direction = Literal["vertical", "lateral"]
 

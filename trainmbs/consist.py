@@ -15,8 +15,8 @@ from typing import Literal
 
 import numpy as np
 
-from bridges.errors import DefinitionError
-from bridges.schema import check, check_choice, load_toml, spec
+from bridges.base.errors import DefinitionError
+from bridges.base.schema import check, check_choice, load_toml, spec
 
 from .vehicle_types import VehicleType, load_vehicle
 

@@ -38,8 +38,8 @@ from typing import Any
 
 import numpy as np
 
-from bridges.errors import DefinitionError
-from bridges.schema import load_toml
+from bridges.base.errors import DefinitionError
+from bridges.base.schema import load_toml
 
 _NAMES = ("C11", "C22", "C23", "C33")
 

@@ -17,9 +17,9 @@ from typing import Literal
 
 import numpy as np
 
-from bridges.errors import DefinitionError
+from bridges.base.errors import DefinitionError
 from bridges.ground_motion import GroundMotion, from_at2, from_csv, from_fema_p695, synthetic
-from bridges.schema import check, check_choice, spec
+from bridges.base.schema import check, check_choice, spec
 from bridges.seismic import GroundDrive
 
 from .consist import Train

@@ -7,8 +7,8 @@ from typing import Any
 
 import numpy as np
 
-from bridges.errors import DefinitionError
-from bridges.units import labelled_mapping
+from bridges.base.errors import DefinitionError
+from bridges.base.units import labelled_mapping
 from irregularities import build, sample_psd
 from irregularities.profiles import ifft_profile, spectral_representation
 from irregularities.config import SEED_STREAM

@@ -18,7 +18,7 @@ import xarray as xr
 
 from bridges.modal_basis import Line, ModalBasis, mode_labels
 from bridges.results import deck_accel_indices, signed_peak
-from bridges.units import unit_suffix
+from bridges.base.units import unit_suffix
 
 from .assembly import Model
 from .simulation import RawHistories

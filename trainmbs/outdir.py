@@ -15,7 +15,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
-from bridges.errors import DefinitionError
+from bridges.base.errors import DefinitionError
 
 try:
     import fcntl

@@ -14,7 +14,7 @@ from typing import Any, Callable
 import numpy as np
 import pandas as pd
 
-from bridges.errors import DefinitionError, SolverError
+from bridges.base.errors import DefinitionError, SolverError
 from bridges.pool import map_jobs
 
 from .scenario import Scenario, load_scenario

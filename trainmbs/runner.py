@@ -20,8 +20,8 @@ from bridges import build_basis
 from bridges.moving_loads import MovingLoadCase
 from bridges.modal_basis import ModalBasis, mode_labels
 from bridges.results import MovingLoadResult
-from bridges.schema import to_mapping
-from bridges.units import labelled_mapping, snap_zeros
+from bridges.base.schema import to_mapping
+from bridges.base.units import labelled_mapping, snap_zeros
 
 from .scenario import Scenario, load_scenario
 
@@ -57,7 +57,7 @@ def write_table(frame: pd.DataFrame, out: Path, stem: str, fmt: str) -> Path:
 
 def write_json(data: dict[str, Any], path: Path) -> Path:
     """Write ``data`` as indented JSON (numpy scalars converted, round-off noise written as exact
-    zeros: :func:`bridges.units.snap_zeros`)."""
+    zeros: :func:`bridges.base.units.snap_zeros`)."""
     def default(o: Any) -> Any:
         if isinstance(o, np.generic):
             return o.item()
@@ -198,7 +198,7 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
     solver stops early — then :class:`bridges.SolverError` is raised after the files are written).
     ``spawn``: open the recording in the rerun viewer once the files are written (a viewer that
     cannot start is a :class:`viz.viewer.ViewerWarning`); ``connect``: stream live to a running one."""
-    from bridges.errors import SolverError
+    from bridges.base.errors import SolverError
     from bridges.interrupt import Interrupted, SignalStop
 
     from viz.recorder import RunRecorder

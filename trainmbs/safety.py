@@ -21,9 +21,9 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from bridges.errors import DefinitionError
-from bridges.schema import check, from_mapping, load_toml, spec
-from bridges.units import labelled_mapping
+from bridges.base.errors import DefinitionError
+from bridges.base.schema import check, from_mapping, load_toml, spec
+from bridges.base.units import labelled_mapping
 
 
 @dataclass(frozen=True)
@@ -229,7 +229,7 @@ def evaluate(t: Any, Y: Any, Q: Any, Q_static: Any, *, s: Any = None, speed: Any
     Criteria: (Y/Q)_2m and ΔQ/Q (EN 14363, TB 10621), H_2m vs Prud'homme, wheel lift, flange climb
     (|Y/Q| above Nadal for ≥ ``flange_climb_duration``), car-body peak accelerations.
     A verdict's ``pass`` is null when no value could be formed (e.g. run shorter than the window).
-    Keys carry their unit (bridges.units): forces ``_N``, intervals ``_s``, accelerations ``_m_s2``.
+    Keys carry their unit (bridges.base.units): forces ``_N``, intervals ``_s``, accelerations ``_m_s2``.
     """
     lim = limits if limits is not None else _default_limits()
     t = np.asarray(t, float)

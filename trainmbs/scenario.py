@@ -19,9 +19,9 @@ import numpy as np
 
 from bridges.build import elastic_support_components
 from bridges.definition import BridgeDefinition
-from bridges.errors import DefinitionError
+from bridges.base.errors import DefinitionError
 from bridges.load_trains import LoadTrain, load_train
-from bridges.schema import check, check_choice, from_mapping, load_toml, spec
+from bridges.base.schema import check, check_choice, from_mapping, load_toml, spec
 
 from irregularities.config import IrregularityConfig
 

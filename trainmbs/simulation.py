@@ -22,10 +22,10 @@ import exudyn.itemInterface as eii
 import numpy as np
 
 from bridges.moving_contact import allocation_warning_off
-from bridges.errors import SolverError
+from bridges.base.errors import SolverError
 from bridges.ffrf import SOLVER_FAILURES
 from bridges.interrupt import Interrupted, SignalStop
-from bridges.schema import check, spec
+from bridges.base.schema import check, spec
 
 from .assembly import Model
 from .vehicle_types import GRAVITY

@@ -16,8 +16,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Literal
 
-from bridges.errors import DefinitionError
-from bridges.schema import check, check_choice, from_mapping, load_toml, spec
+from bridges.base.errors import DefinitionError
+from bridges.base.schema import check, check_choice, from_mapping, load_toml, spec
 
 Kind = Literal["moving_force", "moving_mass", "sprung_mass", "rigid_bar", "car_2d", "car_3d"]
 KINDS = ("moving_force", "moving_mass", "sprung_mass", "rigid_bar", "car_2d", "car_3d")

@@ -36,8 +36,8 @@ from typing import Callable, Literal
 import numpy as np
 from scipy.optimize import brentq
 
-from bridges.errors import DefinitionError
-from bridges.schema import check_choice
+from bridges.base.errors import DefinitionError
+from bridges.base.schema import check_choice
 
 #: Half distance between the nominal contact points [m] and wheel radius [m] of data.md §3.3.
 HALF_CONTACT_DISTANCE = 0.7465

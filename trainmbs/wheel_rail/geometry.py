@@ -30,8 +30,8 @@ from functools import lru_cache
 import numpy as np
 from scipy.special import ellipe, ellipk
 
-from bridges.errors import DefinitionError
-from bridges.schema import check, spec
+from bridges.base.errors import DefinitionError
+from bridges.base.schema import check, spec
 
 from .profiles import TrackSpec, WheelProfile, s1002, standard_track, track_defaults
 

@@ -24,8 +24,8 @@ from typing import Any, Literal, Union
 
 import numpy as np
 
-from bridges.errors import DefinitionError
-from bridges.schema import check, check_choice, load_toml, spec
+from bridges.base.errors import DefinitionError
+from bridges.base.schema import check, check_choice, load_toml, spec
 
 MM = 1e-3  # m per mm
 SectionKind = Literal["poly", "arc_lower", "arc_upper"]
