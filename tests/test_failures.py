@@ -183,7 +183,8 @@ def test_numerical_blowup_is_a_solver_failure_not_a_derailment(tmp_path):
 def test_absurd_wheel_lift_is_a_blowup_whatever_the_lift_limit():
     """A wheel 1 m above its rail is no physical state: even with the largest lift limit allowed (0.5 m), the
     run must still not end as "completed"."""
-    from trainmbs.simulation import RawHistories, SolverSettings, _numerical_blowup
+    from trainmbs.simulation import RawHistories, _numerical_blowup
+    from trainmbs.solver_settings import SolverSettings
     t = np.arange(5) * 0.01
     gap = np.array([[0.0], [0.0], [0.1], [5.0], [1e12]])
     raw = RawHistories(t, None, None, np.zeros((5, 1)) + 7e4, gap, np.zeros((5, 1)), np.zeros((5, 0, 3)))

@@ -11,7 +11,8 @@ from irregularities import DefectConfig, IrregularityConfig
 from trainmbs.assembly import build_model, static_equilibrium
 from trainmbs.consist import SpeedProfile, Train
 from trainmbs.scenario import default_scenario_path, scenario_from_mapping
-from trainmbs.simulation import SolverSettings, simulate
+from trainmbs.simulation import simulate
+from trainmbs.solver_settings import SolverSettings
 from trainmbs.track import IrregularityHook, track_profiles
 from trainmbs.vehicle_types import vehicle_from_mapping
 

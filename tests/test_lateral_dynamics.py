@@ -105,7 +105,8 @@ def test_3d_car_with_creep_contact_runs_centred_and_keeps_its_loads():
     loads are the weight shares, as with the guidance model."""
     from trainmbs.assembly import build_model, static_equilibrium
     from trainmbs.consist import Train
-    from trainmbs.simulation import SolverSettings, simulate
+    from trainmbs.simulation import simulate
+    from trainmbs.solver_settings import SolverSettings
     from trainmbs.vehicle_types import load_vehicle
     v = load_vehicle("ICE3-TRAILER")
     train = Train("t", (v,), 0, 1, 0.0, SpeedProfile(speed=40.0))
@@ -149,7 +150,8 @@ def test_creep_mode_records_lateral_wheel_forces_from_the_creep_element():
     wheels of a wheelset): a lateral kick of the car body makes them non-zero."""
     from trainmbs.assembly import build_model, static_equilibrium
     from trainmbs.consist import Train
-    from trainmbs.simulation import SolverSettings, simulate
+    from trainmbs.simulation import simulate
+    from trainmbs.solver_settings import SolverSettings
     from trainmbs.vehicle_types import load_vehicle
     v = load_vehicle("ICE3-TRAILER")
     train = Train("t", (v,), 0, 1, 0.0, SpeedProfile(speed=40.0))
@@ -190,7 +192,8 @@ def _kick_growth(kmh: float) -> float:
     of 3 s over that in the first third."""
     from trainmbs.assembly import build_model, static_equilibrium
     from trainmbs.consist import Train
-    from trainmbs.simulation import SolverSettings, simulate
+    from trainmbs.simulation import simulate
+    from trainmbs.solver_settings import SolverSettings
     from trainmbs.vehicle_types import load_vehicle
     v = load_vehicle("ICE3-TRAILER")
     model = build_model([Train("t", (v,), 0, 1, 0.0, SpeedProfile(speed=kmh / 3.6))], None, lateral="creep")

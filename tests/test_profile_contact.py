@@ -115,7 +115,8 @@ def test_3d_car_in_profile_mode_keeps_its_loads_and_recentres_after_a_kick():
     F_g act) but stay inside the flange clearance and the motion decays."""
     from trainmbs.assembly import build_model, static_equilibrium
     from trainmbs.consist import Train
-    from trainmbs.simulation import SolverSettings, simulate
+    from trainmbs.simulation import simulate
+    from trainmbs.solver_settings import SolverSettings
     from trainmbs.vehicle_types import load_vehicle
     v = load_vehicle("ICE3-TRAILER")
     model = build_model([Train("t", (v,), 0, 1, 0.0, SpeedProfile(speed=40.0))], None, lateral="profile")
@@ -153,7 +154,8 @@ def test_profile_contact_forces_reach_the_deck_where_the_wheels_are():
     from bridges.beam_model import build_beam_basis
     from trainmbs.assembly import build_model, static_equilibrium
     from trainmbs.consist import Train
-    from trainmbs.simulation import SolverSettings, simulate
+    from trainmbs.simulation import simulate
+    from trainmbs.solver_settings import SolverSettings
     from trainmbs.vehicle_types import load_vehicle
     from test_train_bridge import BRIDGE, SPAN
 
@@ -226,7 +228,8 @@ def test_vertical_irregularity_gives_the_guidance_models_wheel_loads():
     from irregularities import IrregularityConfig
     from trainmbs.assembly import build_model, static_equilibrium
     from trainmbs.consist import Train
-    from trainmbs.simulation import SolverSettings, simulate
+    from trainmbs.simulation import simulate
+    from trainmbs.solver_settings import SolverSettings
     from trainmbs.track import IrregularityHook, track_profiles
     from trainmbs.vehicle_types import load_vehicle
     cfg = IrregularityConfig(kind="spectrum", spectrum="fra", track_class=6, seed=3, band=(5.0, 150.0),

@@ -17,7 +17,8 @@ from bridges.beam_model import build_beam_basis
 from trainmbs.assembly import build_model, static_equilibrium
 from trainmbs.consist import SpeedProfile, Train
 from trainmbs.metrics import analyse
-from trainmbs.simulation import SolverSettings, simulate
+from trainmbs.simulation import simulate
+from trainmbs.solver_settings import SolverSettings
 from trainmbs.vehicle_types import GRAVITY, load_vehicle
 
 L, E, I, MPL = 25.0, 2.87e9, 2.9, 2303.0

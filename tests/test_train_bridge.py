@@ -14,7 +14,8 @@ from trainmbs.assembly import build_model, static_equilibrium
 from trainmbs.consist import SpeedProfile, Train
 from trainmbs.metrics import analyse
 from trainmbs.scenario import scenario_from_mapping
-from trainmbs.simulation import SolverSettings, simulate
+from trainmbs.simulation import simulate
+from trainmbs.solver_settings import SolverSettings
 from trainmbs.vehicle_types import load_vehicle
 
 SPAN = 25.0

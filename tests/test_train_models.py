@@ -13,7 +13,8 @@ from trainmbs.assembly import build_model, static_equilibrium
 from trainmbs.consist import SpeedProfile, Train
 from trainmbs.contact import hertz_force
 from trainmbs.metrics import analyse
-from trainmbs.simulation import SolverSettings, simulate
+from trainmbs.simulation import simulate
+from trainmbs.solver_settings import SolverSettings
 from trainmbs.vehicle_types import GRAVITY, hertz_constant, hertz_stiffness, load_vehicle
 
 

@@ -27,7 +27,7 @@ from irregularities.config import IrregularityConfig
 
 from .consist import SpeedProfile, Train, consist_cars
 from .earthquake import EarthquakeConfig
-from .simulation import SolverSettings
+from .solver_settings import SolverSettings
 from .vehicle_types import load_vehicle
 
 HSLM_A = tuple(f"HSLM-A{k}" for k in range(1, 11))

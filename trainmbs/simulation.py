@@ -25,49 +25,32 @@ from bridges.moving_contact import allocation_warning_off
 from bridges.base.errors import SolverError
 from bridges.ffrf import SOLVER_FAILURES
 from bridges.interrupt import Interrupted, SignalStop
-from bridges.base.schema import check, spec
 
 from .assembly import Model
+from .solver_settings import SolverSettings
 from .vehicle_types import GRAVITY
 
 
-@dataclass(frozen=True)
-class SolverSettings:
-    """Time step [s], generalized-α spectral radius ρ∞ [-], Newton relative tolerance [-], output
-    rate of the time series [Hz], rate of the rerun recording [Hz], and the wheel lift [m] at which a
-    wheel counts as off the rail (default the S1002 flange height, 28 mm): the run then ends with
-    the verdict "derailed" and its time."""
-
-    step: float = spec(1e-3, unit="s", ge=1e-6, le=0.01)        # 1 µs: far below any contact period
-    spectral_radius: float = spec(0.8, ge=0, le=1)
-    relative_tolerance: float = spec(1e-4, gt=0, lt=1)
-    output_rate: float = spec(1000.0, unit="Hz", gt=0, le=1e5)  # ≤ 1/(10 µs); memory grows with it
-    recording_rate: float = spec(100.0, unit="Hz", gt=0, le=1e4)
-    derailment_lift: float = spec(0.028, unit="m", gt=0, le=0.5)  # the wheel is far off the rail by then
-
-    def __post_init__(self) -> None:
-        check(self)
-
-    def exudyn(self, end_time: float) -> exu.SimulationSettings:
-        """Exudyn settings for a run to ``end_time`` [s]."""
-        s = exu.SimulationSettings()
-        n = max(1, int(round(end_time / self.step)))
-        s.timeIntegration.numberOfSteps = n
-        s.timeIntegration.endTime = n * self.step
-        s.timeIntegration.generalizedAlpha.spectralRadius = self.spectral_radius
-        s.timeIntegration.newton.useModifiedNewton = True
-        s.timeIntegration.newton.relativeTolerance = self.relative_tolerance
-        s.timeIntegration.newton.absoluteTolerance = 1e-2
-        s.timeIntegration.verboseMode = 0
-        # a step whose Newton iterations fail is retried with smaller steps (violent contact events,
-        # e.g. wheels thrown about by an earthquake); the output stays on the fixed grid
-        s.timeIntegration.adaptiveStep = True
-        s.timeIntegration.minimumStepSize = self.step / 64
-        s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
-        s.solution.file.write = False
-        s.solution.sensors.writePeriod = max(self.step, 1.0 / self.output_rate)
-        s.show.computationTime = False
-        return s
+def exudyn_settings(settings: SolverSettings, end_time: float) -> exu.SimulationSettings:
+    """Exudyn settings of ``settings`` for a run to ``end_time`` [s]."""
+    s = exu.SimulationSettings()
+    n = max(1, int(round(end_time / settings.step)))
+    s.timeIntegration.numberOfSteps = n
+    s.timeIntegration.endTime = n * settings.step
+    s.timeIntegration.generalizedAlpha.spectralRadius = settings.spectral_radius
+    s.timeIntegration.newton.useModifiedNewton = True
+    s.timeIntegration.newton.relativeTolerance = settings.relative_tolerance
+    s.timeIntegration.newton.absoluteTolerance = 1e-2
+    s.timeIntegration.verboseMode = 0
+    # a step whose Newton iterations fail is retried with smaller steps (violent contact events,
+    # e.g. wheels thrown about by an earthquake); the output stays on the fixed grid
+    s.timeIntegration.adaptiveStep = True
+    s.timeIntegration.minimumStepSize = settings.step / 64
+    s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    s.solution.file.write = False
+    s.solution.sensors.writePeriod = max(settings.step, 1.0 / settings.output_rate)
+    s.show.computationTime = False
+    return s
 
 
 #: wall time between two flushes ≥ this × the last flush's own cost (flushing ≤ ~3 % of a run: on the
@@ -219,7 +202,7 @@ def simulate(model: Model, end_time: float, settings: SolverSettings,
     mbs = model.mbs
     sensors = _sensors(model)
     mbs.Assemble()
-    es = settings.exudyn(end_time)
+    es = exudyn_settings(settings, end_time)
     steps = [0]
     every = max(1, int(end_time / settings.step / 200))
     next_flush, flush_wall = [flush_interval], [time.perf_counter() + FIRST_FLUSH_WALL]
