@@ -164,7 +164,7 @@ def run_train(basis: ModalBasis, method: str, **earthquake) -> dict:
     static_equilibrium(model)
     scene, _ = build_scene(model)
     raw = simulate(model, sc.run.duration, sc.solver)
-    summary, _ = analyse(model, raw, sc.run.duration)
+    summary, _ = analyse(raw, model.basis)
     return {"summary": summary, "scene": scene.bridge, "raw": raw}
 
 

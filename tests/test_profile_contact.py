@@ -248,7 +248,7 @@ def test_vertical_irregularity_gives_the_guidance_models_wheel_loads():
     assert np.abs(dynamic).max() > 10e3                      # the irregularity does load the wheels
     assert np.abs(p - g).max() < 0.10 * np.abs(dynamic).max()
     assert np.sqrt(np.mean((p - g) ** 2)) < 0.04 * np.sqrt(np.mean(dynamic ** 2))
-    assert model.profile.missed == 0
+    assert model.wheel_rail.profile.missed == 0
 
 
 def test_wheelset_dropped_on_the_rails_peaks_at_the_hertz_energy_balance():

@@ -85,7 +85,7 @@ def run_vehicle(name, v, t_end):
     model = build_model([train], basis)
     static_equilibrium(model)
     raw = simulate(model, t_end, SolverSettings(step=1e-3, output_rate=1000.0))
-    summary, ds = analyse(model, raw, t_end)
+    summary, ds = analyse(raw, model.basis)
     mid = ds["deck_displacement"].sel(displacement_response="span0.mid.uz").values
     acc = ds["car_body_acceleration"].isel(car=0).sel(axis="z").values
     return raw.t, mid, acc, lead

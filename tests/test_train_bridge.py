@@ -37,7 +37,7 @@ def vbi(basis, cars, v, direction=1, start=None, t_end=None):
     static_equilibrium(model)
     t_end = t_end or (SPAN + 2.0 + train.length) / v + 0.2
     raw = simulate(model, t_end, SolverSettings())
-    summary, ds = analyse(model, raw, t_end)
+    summary, ds = analyse(raw, model.basis)
     return model, raw, summary, ds
 
 

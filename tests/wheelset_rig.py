@@ -10,7 +10,7 @@ import exudyn.itemInterface as eii
 import numpy as np
 from exudyn.rigidBodyUtilities import RigidBodyInertia
 
-from trainmbs.assembly import TrackLine
+from trainmbs.track_geometry import TrackLine
 from trainmbs.consist import SpeedProfile
 from trainmbs.contact import CompiledLaws, ContactLaw, RailContact, add_guidance
 from trainmbs.vehicle_types import GRAVITY
@@ -78,7 +78,8 @@ def wheelset_rig(v: float, y0: float, hertz_G: float, wheel_table=None, friction
         wheel_laws = wheels.add_wheelset(mbs, body["nodeNumber"], tuple(markers), profile, 1, laws.clock)
     for rail, y in ((0, B), (1, -B)):
         wl = wheel_laws[rail]
-        rc = RailContact(mbs, None, ground, TrackLine(f"r{rail}", y, 0.0), markers[rail], law, laws, 0.0, guide,
+        rail_marker = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=ground, localPosition=[0.0, y, 0.0]))
+        rc = RailContact(mbs, rail_marker, None, TrackLine(f"r{rail}", y, 0.0), markers[rail], law, laws, 0.0, guide,
                          guide=False, wheel_law=wl)
         keep.append(rc)
         if wl is not None:

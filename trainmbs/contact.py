@@ -31,32 +31,11 @@ import exudyn.itemInterface as eii
 import numpy as np
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
-from bridges.ffrf import BridgeBody
-from bridges.modal_basis import Line
 from bridges.moving_contact import MovingRailPoint
 
+from .contact_law import ContactLaw
+
 esym = exu.symbolic
-
-
-@dataclass(frozen=True)
-class ContactLaw:
-    """Normal law ``kind`` "hertz" (C_H [N/m^1.5], contact damping cz [N·s/m], separation) or
-    "linear" (kz [N/m], cz [N·s/m], no separation); guidance springs kx, ky [N/m] and dampers cx, cy
-    [N·s/m]; ``radius`` [m] is the offset from the body point (axle centre) to the contact point."""
-
-    kind: Literal["hertz", "linear"]
-    stiffness: float
-    cz: float
-    radius: float
-    kx: float = 5e7
-    ky: float = 5e7
-    cx: float = 2e5
-    cy: float = 2e5
-
-    def vectors(self) -> tuple[list[float], list[float]]:
-        """Stiffness and damping vectors (x, y, z) of the normal/lateral connectors (no x part:
-        the longitudinal guidance is a connector of its own to the track coordinate)."""
-        return [0.0, self.ky, self.stiffness], [0.0, self.cy, self.cz]
 
 
 def hertz_force(displacement: np.ndarray, velocity: np.ndarray, stiffness: np.ndarray,
@@ -157,13 +136,13 @@ def add_guidance(mbs: exu.MainSystem, ground_marker: int, marker: int, s0: float
 
 
 class RailContact:
-    """One vehicle contact point on one rail line: a bridge connector through a moving marker and
-    an approach-track connector through a ground marker, switched by :meth:`update`.
+    """One vehicle contact point on one rail line: a bridge connector through the moving deck point
+    and an approach-track connector through the ground marker (both from the track support,
+    ``trainmbs.track_support``), switched by :meth:`apply`.
 
     ``wheel_marker`` is a position marker at the axle centre (never below it: a marker below the
-    axle turns the free spin into an inverted pendulum, exudyn notes §5). ``track_z`` [m] is the
-    rail-top height of the approach track (equal to the bridge's rail height, so that there is no
-    step at the abutments). Irregularities enter through :meth:`update` as an elevation ``r``
+    axle turns the free spin into an inverted pendulum, exudyn notes §5). The approach track's rail
+    top is at the bridge's rail height, so that there is no step at the abutments. Irregularities enter through :meth:`apply` as an elevation ``r``
     added to the rail.
 
     ``lateral_rest`` [m] is the lateral position of the wheel marker relative to the rail line in
@@ -174,7 +153,7 @@ class RailContact:
     rigid-section beam but squeezes the deck of a solid model and drives its bending modes.
     """
 
-    def __init__(self, mbs: exu.MainSystem, bridge: BridgeBody | None, ground: int, line: Line,
+    def __init__(self, mbs: exu.MainSystem, ground_marker: int, deck_point: MovingRailPoint | None, line,
                  wheel_marker: int, law: ContactLaw, laws: CompiledLaws, s0: float, guidance=None,
                  guide: bool = True, wheel_law=None, lateral_rest: float = 0.0) -> None:
         self.mbs = mbs
@@ -187,22 +166,19 @@ class RailContact:
         uf, self.conv_y, self.conv_z = wheel_law.user_function if wheel_law is not None else laws.law(law.kind)
         self.offset_z = law.radius
         self.offset_y = float(lateral_rest)
-        # the ground marker stays at x = 0: the approach connector's y/z components do not depend on
-        # x, and the guidance takes the track coordinate s0 + travel(t) from its offset and time
-        self.ground_marker = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=ground, localPosition=[0.0, line.y, line.z]))
+        self.ground_marker = ground_marker
         self.guide_connector = (add_guidance(mbs, self.ground_marker, wheel_marker, s0, law.kx, law.cx, guidance)
                                 if guide else None)
         self.ground_connector = mbs.AddObject(eii.ObjectConnectorCartesianSpringDamper(
             markerNumbers=[self.ground_marker, wheel_marker], stiffness=k, damping=c, offset=self._offset(),
             springForceUserFunction=uf, visualization=eii.VCartesianSpringDamper(show=False)))
-        self.point: MovingRailPoint | None = None
+        self.point = deck_point
         self.bridge_connector = None
         on = False
-        if bridge is not None:
-            self.point = MovingRailPoint(mbs, bridge, line, s0)
-            on = self.point.on_bridge
+        if deck_point is not None:
+            on = deck_point.on_bridge
             self.bridge_connector = mbs.AddObject(eii.ObjectConnectorCartesianSpringDamper(
-                markerNumbers=[self.point.bridge_marker, wheel_marker], stiffness=k, damping=c,
+                markerNumbers=[deck_point.bridge_marker, wheel_marker], stiffness=k, damping=c,
                 offset=self._offset(), springForceUserFunction=uf, activeConnector=on,
                 visualization=eii.VCartesianSpringDamper(show=False)))
         mbs.SetObjectParameter(self.ground_connector, "activeConnector", not on)
@@ -228,13 +204,15 @@ class RailContact:
             cz = vz
         self._conv = (cy, cz)
 
-    def update(self, s: float, r: float = 0.0) -> None:
-        """Move the contact point to s [m] along the rail, with rail elevation irregularity r [m]."""
-        if self.point is not None and self.line.start <= s <= self.line.end:
-            idx, w, _ = self.line.locate(s)
-            self.apply(True, [int(i) for i in idx[0]], [float(x) for x in w[0]], s, r)
-        else:
-            self.apply(False, None, None, s, r)
+    @property
+    def convective(self) -> tuple[float, float]:
+        """The convective rail velocities (y, z) [m/s] last set (:meth:`set_convective`)."""
+        return self._conv
+
+    @property
+    def active_connector(self) -> int:
+        """The connector carrying the contact now: the deck one on the bridge, else the approach one."""
+        return self.bridge_connector if self.on_bridge else self.ground_connector
 
     def apply(self, on: bool, nodes: list[int] | None, weights: list[float] | None, s: float, r: float,
               ry: float = 0.0) -> None:

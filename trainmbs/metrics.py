@@ -20,35 +20,31 @@ from bridges.modal_basis import Line, ModalBasis, mode_labels
 from bridges.results import deck_accel_indices, signed_peak
 from bridges.base.units import unit_suffix
 
-from .assembly import Model
-from .simulation import RawHistories
+from .histories import RawHistories
 
 
-def _on_bridge_weights(line: Line, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    idx, w, _ = line.locate(s)
-    return idx, w
+def contact_lines(basis: ModalBasis, raw: RawHistories) -> list[Line]:
+    """The bridge rail line of every contact of ``raw`` (its track and rail)."""
+    return [basis.rail_line(int(tr), int(r)) for tr, r in zip(raw.tracks, raw.rails)]
 
 
-def contact_modal_forces(basis: ModalBasis, model: Model, s: np.ndarray, Q: np.ndarray) -> np.ndarray:
-    """Modal forces (nt × n) of the contact forces Q [N] (downward on the rails) at positions s [m]."""
+def contact_modal_forces(basis: ModalBasis, lines: list[Line], s: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """Modal forces (nt × n) of the contact forces Q [N] (downward on the rails) at positions s [m]
+    of their rail ``lines`` (one per column)."""
     shz = basis.shape_z()
     f = np.zeros((len(s), basis.n_modes))
-    for i, c in enumerate(model.contacts):
-        if not hasattr(c.contact.line, "locate"):
-            continue
-        idx, w = _on_bridge_weights(c.contact.line, s[:, i])
+    for i, line in enumerate(lines):
+        idx, w, _ = line.locate(s[:, i])
         f -= Q[:, i:i + 1] * np.einsum("tk,tkn->tn", w, shz[idx])
     return f
 
 
-def contact_static(basis: ModalBasis, model: Model, s: np.ndarray, Q: np.ndarray, names: list[str]) -> np.ndarray:
-    """Exact static responses (nt × r) to the contact forces Q [N] at positions s [m]."""
+def contact_static(basis: ModalBasis, lines: list[Line], s: np.ndarray, Q: np.ndarray, names: list[str]) -> np.ndarray:
+    """Exact static responses (nt × r) to the contact forces Q [N] at positions s [m] of ``lines``."""
     table = np.stack([basis.responses[n].static for n in names], axis=1)
     out = np.zeros((len(s), len(names)))
-    for i, c in enumerate(model.contacts):
-        if not hasattr(c.contact.line, "locate"):
-            continue
-        idx, w = _on_bridge_weights(c.contact.line, s[:, i])
+    for i, line in enumerate(lines):
+        idx, w, _ = line.locate(s[:, i])
         out += Q[:, i:i + 1] * np.einsum("tk,tkr->tr", w, table[idx])
     return out
 
@@ -80,10 +76,10 @@ def lift_events(raw: RawHistories, labels: list[str]) -> list[LiftEvent]:
     return events
 
 
-def _safety(model: Model, raw: RawHistories, q_static: np.ndarray) -> dict[str, Any]:
+def _safety(raw: RawHistories, q_static: np.ndarray) -> dict[str, Any]:
     """EN 14363 / TB 10621 running-safety checks (trainmbs.safety) on the wheel forces."""
     from .safety import evaluate
-    labels = [c.point.label for c in model.contacts]
+    labels = list(raw.contacts)
     pairs, index = [], {lab: i for i, lab in enumerate(labels)}
     for lab in labels:
         if lab.endswith(".L") and lab[:-2] + ".R" in index:
@@ -134,10 +130,10 @@ def _deck_summary(basis: ModalBasis, names: list[str], dyn: np.ndarray, crawl: n
     return out
 
 
-def analyse(model: Model, raw: RawHistories, simulated: float) -> tuple[dict[str, Any], xr.Dataset]:
-    """Summary numbers and the time-series dataset of a run."""
-    basis = model.basis
-    labels = [c.point.label for c in model.contacts]
+def analyse(raw: RawHistories, basis: ModalBasis | None) -> tuple[dict[str, Any], xr.Dataset]:
+    """Summary numbers and the time-series dataset of a run from its raw histories (which carry
+    their labels) and the bridge's modal basis (None: rigid track)."""
+    labels = list(raw.contacts)
     summary: dict[str, Any] = {"status": raw.status, "simulated_s": float(raw.t[-1]) if len(raw.t) else 0.0,
                                "wall_s": raw.wall_seconds, "steps": raw.steps}
     summary["real_time_factor"] = summary["simulated_s"] / raw.wall_seconds if raw.wall_seconds > 0 else None
@@ -152,10 +148,9 @@ def analyse(model: Model, raw: RawHistories, simulated: float) -> tuple[dict[str
     data: dict[str, Any] = {
         "Q": (("time", "contact"), raw.Q, {"units": "N", "long_name": "wheel–rail normal force, compression positive"}),
         "gap": (("time", "contact"), raw.gap, {"units": "m", "long_name": "wheel–rail gap, positive = wheel lifted"}),
-        "s": (("time", "contact"), raw.s, {"units": "m", "long_name": "contact position along x"}),
+        "s": (("time", "contact"), raw.s, {"units": "m", "long_name": "contact position along its track"}),
     }
-    cars = [car for cars in model.cars for car in cars]
-    car_names = [car.name for car in cars]
+    car_names = list(raw.cars)
     if raw.car_acc.size:
         coords["car"] = car_names
         coords["axis"] = ["x", "y", "z"]
@@ -166,7 +161,7 @@ def analyse(model: Model, raw: RawHistories, simulated: float) -> tuple[dict[str
             "lateral": float(np.max(np.abs(raw.car_acc[:, :, 1]))),
             "per_car_vertical": {n: float(v) for n, v in zip(car_names, np.max(np.abs(raw.car_acc[:, :, 2]), axis=0))}}
     # wheel loads
-    if len(model.contacts):
+    if len(labels):
         q_static = raw.Q[0].copy()
         qs = np.where(q_static > 0, q_static, np.nan)
         unloading = (qs - raw.Q.min(axis=0)) / qs
@@ -178,15 +173,10 @@ def analyse(model: Model, raw: RawHistories, simulated: float) -> tuple[dict[str
         events = lift_events(raw, labels)
         summary["wheel_lift_events"] = [e.__dict__ for e in events]
         summary["wheel_lift_count"] = len(events)
-        summary["running_safety"] = _safety(model, raw, q_static)
+        summary["running_safety"] = _safety(raw, q_static)
         if "wheelset_lateral" in raw.extra:
-            lat = raw.extra["wheelset_lateral"].copy()
-            if model.irregularity is not None:        # relative to the actual (irregular) rails
-                for k, (_, left, right) in enumerate(model.creep_elements):
-                    for idx in (left, right):
-                        c = model.contacts[idx]
-                        lat[:, k] -= 0.5 * model.irregularity(c.track, c.point.rail, raw.s[:, idx])[2]
-            gap = model.flange_clearance
+            lat = raw.extra["wheelset_lateral"]          # relative to the actual (irregular) rails
+            gap = raw.flange_clearance
             summary["wheel_rail_lateral_displacement"] = {
                 "max_m": float(np.max(np.abs(lat))) if lat.size else 0.0,
                 "flange_clearance_m": gap,
@@ -204,12 +194,13 @@ def analyse(model: Model, raw: RawHistories, simulated: float) -> tuple[dict[str
                                    for k, n in enumerate(car_names)}
     if basis is not None and raw.q is not None:
         names = list(basis.responses)
-        forces = contact_modal_forces(basis, model, raw.s, raw.Q)
-        quasi_static = contact_static(basis, model, raw.s, raw.Q, names)
+        lines = contact_lines(basis, raw)
+        forces = contact_modal_forces(basis, lines, raw.s, raw.Q)
+        quasi_static = contact_static(basis, lines, raw.s, raw.Q, names)
         modal = np.stack([basis.responses[n].modal for n in names], axis=1)
         n = len(basis.frequencies)            # eigenmodes; Craig–Bampton constraint modes follow the supports
         dyn = quasi_static + (raw.q[:, :n] - forces[:, :n] / basis.omega**2) @ modal[:n] + raw.q[:, n:] @ modal[n:]
-        crawl = contact_static(basis, model, raw.s, np.broadcast_to(raw.Q[0], raw.Q.shape), names)
+        crawl = contact_static(basis, lines, raw.s, np.broadcast_to(raw.Q[0], raw.Q.shape), names)
         data.update(_deck_variables(basis, names, dyn, crawl, coords))
         acc = raw.qdd @ basis.shape_z()[deck_accel_indices(basis)].T
         data["deck_acceleration_max"] = (("time",), np.max(np.abs(acc), axis=1),

@@ -12,19 +12,18 @@ import numpy as np
 from viz.scene import BodyGeometry, BridgeGeometry, Scene
 
 from .assembly import Model
+from .car_bodies import CarBodies
+from .vehicle_kinds import Role
 
-_COLORS = {"body": (205, 70, 55), "bogie": (70, 70, 80), "ws": (150, 150, 160), "mass": (205, 70, 55),
-           "wheel": (150, 150, 160)}
+#: drawing colour of each body role (RGB)
+COLORS = {Role.CAR_BODY: (205, 70, 55), Role.BOGIE: (70, 70, 80), Role.WHEELSET: (150, 150, 160),
+          Role.WHEEL: (150, 150, 160)}
 #: vertical deck displacement and acceleration stations along the deck centre line [m] spacing
 DECK_STATION = 1.0
-
-
-def _color(name: str) -> tuple[int, int, int]:
-    leaf = name.rsplit("/", 1)[-1]
-    for key, c in _COLORS.items():
-        if leaf.startswith(key):
-            return c
-    return (160, 160, 160)
+#: height of the piers drawn under the supports [m] (drawing only)
+PIER_HEIGHT = 8.0
+#: approach track drawn beyond the trains' start positions and the bridge ends [m]
+APPROACH_DRAWN = 30.0
 
 
 def build_scene(model: Model) -> tuple[Scene, np.ndarray | None]:
@@ -34,9 +33,9 @@ def build_scene(model: Model) -> tuple[Scene, np.ndarray | None]:
         hx, hy, hz = (0.5 * v for v in b.size)
         if b.kind == "cylinder":
             r = 0.5 * b.size[0]
-            bodies.append(BodyGeometry(b.name, "cylinder", (r, hy, r), _color(b.name)))
+            bodies.append(BodyGeometry(b.name, "cylinder", (r, hy, r), COLORS[b.role]))
         else:
-            bodies.append(BodyGeometry(b.name, "box", (hx, hy, hz), _color(b.name)))
+            bodies.append(BodyGeometry(b.name, "box", (hx, hy, hz), COLORS[b.role]))
     series = {}
     if model.contacts:
         series["wheel/Q_kN"] = [c.point.label for c in model.contacts]
@@ -50,10 +49,11 @@ def build_scene(model: Model) -> tuple[Scene, np.ndarray | None]:
         length = deck.length
         x = np.linspace(0.0, length, int(np.ceil(length / DECK_STATION)) + 1)
         shapes = basis.deck_point_shapes(x)
-        piers = tuple((float(xs), 8.0) for xs in sorted({s.x for s in basis.supports}))
+        piers = tuple((float(xs), PIER_HEIGHT) for xs in sorted({s.x for s in basis.supports}))
         rails = tuple((ln.y, ln.z) for ln in basis.rail_lines())
-        trains_x = [c.s0 for c in model.contacts] or [0.0]
-        approach = (min(min(trains_x) - 30.0, -30.0), max(max(trains_x) + 30.0, length + 30.0))
+        # along x of the (straight) tracks: where the contacts start and the bridge ends
+        trains_x = [float(c.track.position(c.s0)[0, 0]) for c in model.contacts] or [0.0]
+        approach = (min(min(trains_x), 0.0) - APPROACH_DRAWN, max(max(trains_x), length) + APPROACH_DRAWN)
         bridge = BridgeGeometry(x=x, width=deck.width, z_top=deck.z_top, z_bottom=deck.z_bottom, piers=piers,
                                 rails=rails, approach=approach)
         series["deck/uz_mm"] = [n for n in basis.responses if n.endswith(".uz")]
@@ -103,13 +103,8 @@ class FrameReader:
         if self.model.contacts:
             loads = []
             for c in self.model.contacts:
-                conn = c.contact.bridge_connector if c.contact.on_bridge else c.contact.ground_connector
-                loads.append(-mbs.GetObjectOutput(conn, exu.OutputVariableType.Force)[2] / 1e3)
+                loads.append(-mbs.GetObjectOutput(c.contact.active_connector, exu.OutputVariableType.Force)[2] / 1e3)
             scalars["wheel/Q_kN"] = np.array(loads)
         if self.cars:
-            scalars["car/acc_z_m_s2"] = np.array([
-                mbs.GetObjectOutputBody(car.car_body, exu.OutputVariableType.Acceleration, [0.0, 0.0, 0.0])[2]
-                if car.vehicle.kind not in ("sprung_mass", "moving_mass")
-                else mbs.GetNodeOutput(car.car_body_node, exu.OutputVariableType.Acceleration)[2]
-                for car in self.cars])
+            scalars["car/acc_z_m_s2"] = np.array([CarBodies.acceleration(mbs, car)[2] for car in self.cars])
         return pos, quat, deck, scalars

@@ -240,7 +240,7 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
     def write(raw, final: bool = True) -> dict[str, Any]:
         """summary.json and timeseries.nc of the histories ``raw`` (also the partial ones of a
         flush, ``final`` False: no plot)."""
-        summary, ds = analyse(model, raw, end)
+        summary, ds = analyse(raw, basis)
         with atomic(out / "timeseries.nc") as tmp:
             ds.to_netcdf(tmp, engine="h5netcdf")
         summary = {"scenario": sc.name, "bridge": sc.bridge.name,

@@ -14,7 +14,6 @@ import math
 import signal
 import time
 from contextlib import nullcontext
-from dataclasses import dataclass, field
 from typing import Callable
 
 import exudyn as exu
@@ -27,8 +26,12 @@ from bridges.ffrf import SOLVER_FAILURES
 from bridges.interrupt import Interrupted, SignalStop
 
 from .assembly import Model
+from .feature import Derailment
+from .histories import RawHistories
 from .solver_settings import SolverSettings
-from .vehicle_types import GRAVITY
+from .vehicle_kinds import GRAVITY, kind_of
+
+__all__ = ["Derailment", "RawHistories", "contact_resolution", "exudyn_settings", "simulate"]
 
 
 def exudyn_settings(settings: SolverSettings, end_time: float) -> exu.SimulationSettings:
@@ -61,79 +64,34 @@ FLUSH_SPACING = 32.0
 FIRST_FLUSH_WALL = 5.0
 
 
-@dataclass
-class RawHistories:
-    """Histories of one run at the output times ``t`` [s]: modal coordinates ``q`` and
-    accelerations ``qdd`` (nt × n), contact normal forces ``Q`` [N] (nt × n_contacts, compression
-    positive) and gaps [m] (positive = wheel above the rail), contact positions ``s`` [m], car-body
-    accelerations [m/s²] (nt × n_cars × 3), lateral wheel–rail forces ``Y`` [N] (rail
-    on the wheel towards +y positive: the guidance spring, half the wheelset's creep force, or the
-    wheel's own contact force). ``status`` is "completed" or "stopped" with ``cause``
-    and ``stop_time`` [s]."""
-
-    t: np.ndarray
-    q: np.ndarray | None
-    qdd: np.ndarray | None
-    Q: np.ndarray
-    gap: np.ndarray
-    s: np.ndarray
-    car_acc: np.ndarray
-    Y: np.ndarray | None = None
-    status: str = "completed"
-    cause: str = ""
-    stop_time: float = 0.0
-    wall_seconds: float = 0.0
-    steps: int = 0
-    extra: dict = field(default_factory=dict)
-
-
 def _sensors(model: Model) -> dict:
+    """The bridge's modal sensors and every feature's own."""
     mbs = model.mbs
-    out: dict = {"force": [], "disp": [], "car": []}
+    out: dict = {}
     if model.bridge is not None:
         out["q"] = mbs.AddSensor(eii.SensorNode(nodeNumber=model.bridge.modal_node,
                                                 outputVariableType=exu.OutputVariableType.Coordinates, storeInternal=True))
         out["qdd"] = mbs.AddSensor(eii.SensorNode(nodeNumber=model.bridge.modal_node,
                                                   outputVariableType=exu.OutputVariableType.Coordinates_tt, storeInternal=True))
-    for c in model.contacts:
-        # undamped Hertz contacts: the force follows from the gap (same law as the compiled one),
-        # so only displacements are stored; damped or linear laws also store the forces
-        need_force = c.contact.law.kind != "hertz" or c.contact.law.cz > 0 or c.contact.wheel_law is not None
-        out["force"].append([mbs.AddSensor(eii.SensorObject(objectNumber=k, outputVariableType=exu.OutputVariableType.Force,
-                                                            storeInternal=True)) for k in c.contact.connectors]
-                            if need_force else None)
-        out["disp"].append([mbs.AddSensor(eii.SensorObject(objectNumber=k, outputVariableType=exu.OutputVariableType.Displacement,
-                                                           storeInternal=True)) for k in c.contact.connectors])
-    out["creep"] = [(mbs.AddSensor(eii.SensorObject(objectNumber=conn, outputVariableType=exu.OutputVariableType.ForceLocal,
-                                                    storeInternal=True)), left, right,
-                     mbs.AddSensor(eii.SensorObject(objectNumber=conn, outputVariableType=exu.OutputVariableType.DisplacementLocal,
-                                                    storeInternal=True)))
-                    for conn, left, right in model.creep_elements]
-    for cars in model.cars:
-        for car in cars:
-            if car.car_body is None:
-                out["car"].append(None)
-                continue
-            kind = exu.OutputVariableType.Acceleration
-            if car.vehicle.kind in ("sprung_mass", "moving_mass"):
-                out["car"].append(mbs.AddSensor(eii.SensorNode(nodeNumber=car.car_body_node, outputVariableType=kind,
-                                                               storeInternal=True)))
-            else:
-                out["car"].append(mbs.AddSensor(eii.SensorBody(bodyNumber=car.car_body, outputVariableType=kind,
-                                                               storeInternal=True)))
+    n0 = mbs.systemData.NumberOfSensors()
+    for f in model.features:
+        f.add_sensors(mbs)
+    out["first"] = n0 if mbs.systemData.NumberOfSensors() > n0 else None
     return out
 
 
 def _collect(model: Model, sensors: dict) -> RawHistories:
+    """The histories so far: the time grid of the first bridge (or feature) sensor, every
+    feature's histories on it."""
     mbs = model.mbs
 
     def data(k):
         d = np.asarray(mbs.GetSensorStoredData(k))
         return d.reshape(-1, d.shape[-1]) if d.size else np.zeros((0, 2))
 
-    # time grid from the first contact/bridge sensor; rows written twice at t = 0 are dropped
-    ref = data(sensors["q"]) if "q" in sensors else (data(sensors["disp"][0][0]) if sensors["disp"] else data(sensors["car"][0]))
-    t, keep = np.unique(ref[:, 0], return_index=True)
+    # time grid from the first bridge/contact sensor; rows written twice at t = 0 are dropped
+    ref = sensors.get("q", sensors["first"])
+    t = np.unique(data(ref)[:, 0]) if ref is not None else np.zeros(0)
 
     def rows(k):
         d = data(k)
@@ -146,43 +104,10 @@ def _collect(model: Model, sensors: dict) -> RawHistories:
 
     q = rows(sensors["q"]) if "q" in sensors else None
     qdd = rows(sensors["qdd"]) if "qdd" in sensors else None
-    Q = np.zeros((len(t), len(model.contacts)))
-    gap = np.zeros((len(t), len(model.contacts)))
-    Y = np.zeros((len(t), len(model.contacts)))
-    s = np.stack(model.positions_array(t), axis=1) if model.contacts else np.zeros((len(t), 0))
-    lat_wheel: dict[int, np.ndarray] = {}
-    for i, (fs, ds, c) in enumerate(zip(sensors["force"], sensors["disp"], model.contacts)):
-        # which connector was active: the bridge one while the point is on the bridge
-        line = c.contact.line
-        active = ((s[:, i] >= line.start) & (s[:, i] <= line.end)).astype(int) if len(ds) == 2 else np.zeros(len(t), int)
-        disp = [rows(k) for k in ds]
-        dz = np.stack([d[:, 2] for d in disp], axis=1)[np.arange(len(t)), active]
-        dy = np.stack([d[:, 1] for d in disp], axis=1)[np.arange(len(t)), active]
-        gap[:, i] = model.wheel_lift(i, dy, dz)
-        if c.contact.wheel_law is not None:
-            Y[:, i] = -sum(rows(k)[:, 1] for k in fs)
-            lat_wheel[i] = dy
-        else:
-            Y[:, i] = -c.contact.law.ky * dy
-        if fs is None:
-            delta = np.clip(-dz, 0.0, None)
-            Q[:, i] = c.contact.law.stiffness * delta**1.5
-        else:
-            Q[:, i] = -sum(rows(k)[:, 2] for k in fs)
-    lateral = []
-    for k, left, right, kd in sensors.get("creep", []):
-        # lateral force of the rails on the wheelset, shared equally by its two wheels
-        fy = -rows(k)[:, 1]
-        Y[:, left] = Y[:, right] = 0.5 * fy
-        lateral.append(rows(kd)[:, 1])
-    for left, right in model.wheel_pairs:
-        # profile contact: the wheels' lateral positions relative to their (irregular, moving) rails
-        lateral.append(0.5 * (lat_wheel[left] + lat_wheel[right]))
-    car_acc = np.stack([rows(k) if k is not None else np.zeros((len(t), 3)) for k in sensors["car"]], axis=1) \
-        if sensors["car"] else np.zeros((len(t), 0, 3))
-    raw = RawHistories(t, q, qdd, Q, gap, s, car_acc, Y)
-    if lateral:
-        raw.extra["wheelset_lateral"] = np.stack(lateral, axis=1)
+    empty = np.zeros((len(t), 0))
+    raw = RawHistories(t, q, qdd, empty, empty, empty, np.zeros((len(t), 0, 3)), empty)
+    for f in model.features:
+        f.collect(raw, rows)
     return raw
 
 
@@ -207,8 +132,6 @@ def simulate(model: Model, end_time: float, settings: SolverSettings,
     every = max(1, int(end_time / settings.step / 200))
     next_flush, flush_wall = [flush_interval], [time.perf_counter() + FIRST_FLUSH_WALL]
 
-    derailed: dict = {}
-
     def hook(t: float) -> None:
         steps[0] += 1
         if stop is not None:
@@ -225,28 +148,11 @@ def simulate(model: Model, end_time: float, settings: SolverSettings,
             on_flush(part)
             w1 = time.perf_counter()
             flush_wall[0] = w1 + FLUSH_SPACING * (w1 - w0)
-        if model.profile is not None:
-            # profile contact: every wheel's position relative to its rail from the last update
-            prof = model.profile
-            k = prof.derailed()
-            i = int(np.argmax(prof.gap)) if k is None else k
-            if k is not None or prof.gap[i] > settings.derailment_lift:
-                rc = prof.wheels[i][2]
-                label = next(c.point.label for c in model.contacts if c.contact is rc)
-                derailed.update(time=float(t), contact=label, lift=float(prof.gap[i]), lateral=float(prof.y[i]))
-                how = (f"climbed over the rail (flange tip past the rail crown, lateral {1e3 * prof.y[i]:.1f} mm)"
-                       if k is not None else f"lifted {1e3 * prof.gap[i]:.1f} mm")
-                raise Derailment(f"{label} {how} at t = {t:.3f} s")
-        elif steps[0] % 10 == 0 and model.contacts:
-            for c in model.contacts:
-                rc = c.contact
-                conn = rc.bridge_connector if rc.on_bridge else rc.ground_connector
-                lift = mbs.GetObjectOutput(conn, exu.OutputVariableType.Displacement)[2]
-                if lift > settings.derailment_lift:
-                    derailed.update(time=float(t), contact=c.point.label, lift=float(lift))
-                    raise Derailment(f"{c.point.label} lifted {1e3 * lift:.1f} mm at t = {t:.3f} s")
+        for f in model.features:
+            f.check(t, steps[0])
 
     model.step_hook = hook
+    model.derailment_lift = settings.derailment_lift
     t0 = time.perf_counter()
     status, cause, stop_time = "completed", "", float(es.timeIntegration.endTime)
     try:
@@ -260,6 +166,7 @@ def simulate(model: Model, end_time: float, settings: SolverSettings,
         model.step_hook = None
     wall = time.perf_counter() - t0
     err, model.step_error = model.step_error, None
+    derailed = err.record if isinstance(err, Derailment) else {}
     if isinstance(err, Derailment):
         status, cause = "derailed", str(err)
     elif isinstance(err, SolverError):
@@ -285,12 +192,12 @@ def simulate(model: Model, end_time: float, settings: SolverSettings,
         k = int(np.argmax(bad))
         status, stop_time = "stopped", float(raw.t[k])
         raw.cause = raw.cause or "non-finite state (NaN)"
-        raw = _truncate(raw, k)
+        raw = raw.truncated(k)
     if status == "derailed":
         # the histories end before the state in which the wheel was found off the rail: a wheel
         # thrown off within one step leaves forces there that belong to no physical state
         # (the step hook sees at time t the state reached at t − h)
-        raw = _truncate(raw, int(np.searchsorted(raw.t, stop_time - settings.step * (1 + 1e-6), side="left")))
+        raw = raw.truncated(int(np.searchsorted(raw.t, stop_time - settings.step * (1 + 1e-6), side="left")))
     blowup = _numerical_blowup(model, raw, settings, status)
     if blowup:
         status, raw.cause = "stopped", blowup
@@ -299,10 +206,6 @@ def simulate(model: Model, end_time: float, settings: SolverSettings,
     raw.status, raw.stop_time, raw.wall_seconds = status, stop_time, wall
     raw.steps = steps[0]
     return raw
-
-
-class Derailment(RuntimeError):
-    """A wheel lifted above the derailment limit: the run ends with that verdict."""
 
 
 #: largest contact-frequency × step product a wheel lift-off or derailment is trusted at: a contact
@@ -321,7 +224,7 @@ def contact_resolution(model: Model, step: float) -> tuple[float, str]:
         v = car.vehicle
         if not car.contacts or car.contacts[0].law.kind != "hertz":
             continue
-        m = 0.5 * v.wheelset.mass if v.kind in ("car_2d", "car_3d") else v.unsprung_mass
+        m = kind_of(v.kind).unsprung_mass_per_wheel(v)
         if m <= 0:
             continue
         q = v.total_mass * GRAVITY / len(car.contacts)
@@ -367,11 +270,3 @@ def _likely_cause(raw: RawHistories, message: str) -> str:
         i = int(np.argmax(np.any(raw.gap > 0, axis=0)))
         return f"{message} — likely cause: wheel lift-off (contact {i} off the rail just before)"
     return f"{message} — likely cause: step too large for the model's stiffness (try a smaller [solver].step)"
-
-
-def _truncate(raw: RawHistories, n: int) -> RawHistories:
-    cut = lambda a: None if a is None else a[:n]  # noqa: E731
-    extra = {k: v[:n] if isinstance(v, np.ndarray) and v.ndim and len(v) == len(raw.t) else v
-             for k, v in raw.extra.items()}
-    return RawHistories(raw.t[:n], cut(raw.q), cut(raw.qdd), raw.Q[:n], raw.gap[:n], raw.s[:n], raw.car_acc[:n],
-                        cut(raw.Y), raw.status, raw.cause, raw.stop_time, raw.wall_seconds, raw.steps, extra)

@@ -1,27 +1,24 @@
 """Vehicle parameter sets (SI units) and the TOML vehicle library.
 
-A :class:`VehicleType` describes one car at one of six fidelity levels (Yang–Yau–Wu ch. 1.2):
-"moving_force", "moving_mass", "sprung_mass" (1 DOF, Biggs), "rigid_bar" (bounce and pitch on two
-spring units, ch. 7), "car_2d" (car body, bogies and wheelsets in the vertical plane) and "car_3d"
-(rigid car body, two bogie frames, four wheelsets, 3D primary and secondary suspensions, dampers).
-Library files live in ``trainmbs/data/vehicles/*.toml``, each citing its source.
+A :class:`VehicleType` describes one car of a registered kind (``trainmbs.vehicle_kinds``;
+Yang–Yau–Wu ch. 1.2): "moving_force", "moving_mass", "sprung_mass" (1 DOF, Biggs), "rigid_bar"
+(bounce and pitch on two spring units, ch. 7), "car_2d" (car body, bogies and wheelsets in the
+vertical plane) and "car_3d" (rigid car body, two bogie frames, four wheelsets, 3D primary and
+secondary suspensions, dampers). The kind gives the car's axle layout and mass. Library files live
+in ``trainmbs/data/vehicles/*.toml``, each citing its source.
 """
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
-from typing import Literal
 
 from bridges.base.errors import DefinitionError
 from bridges.base.schema import check, check_choice, from_mapping, load_toml, spec
 
-Kind = Literal["moving_force", "moving_mass", "sprung_mass", "rigid_bar", "car_2d", "car_3d"]
-KINDS = ("moving_force", "moving_mass", "sprung_mass", "rigid_bar", "car_2d", "car_3d")
-GRAVITY = 9.81  # m/s², used for static loads and equilibrium
+from .vehicle_kinds import GRAVITY, KINDS, kind_of
 
 
 @dataclass(frozen=True)
@@ -96,7 +93,7 @@ class VehicleType:
     """
 
     name: str = "car"
-    kind: Kind = "car_3d"
+    kind: str = "car_3d"                      # a key of trainmbs.vehicle_kinds.KINDS
     source: str = ""
     # a car at most 100 m long (longest cars ≈ 40 m); wheels up to 1.5 m radius (steam drivers ≈ 1.1 m)
     length: float = spec(25.0, unit="m", gt=0, le=100)
@@ -116,57 +113,26 @@ class VehicleType:
     def __post_init__(self) -> None:
         check(self)
         check_choice("kind", self.kind, KINDS)
-        if self.bogie_centre_distance + self.wheelbase > self.length + 1e-9 and self.kind in ("car_2d", "car_3d"):
-            raise DefinitionError("bogie_centre_distance", "bogies and wheelbase do not fit in the car length",
-                                  f"bogie_centre_distance + wheelbase <= length = {self.length:g} m")
-        if self.kind in ("car_2d", "car_3d"):
-            for level in ("primary", "secondary"):
-                susp = getattr(self, level)
-                if not susp.kx > 0 or (self.kind == "car_3d" and not susp.ky > 0):
-                    raise DefinitionError(f"{level}.kx" if not susp.kx > 0 else f"{level}.ky",
-                                          "a car needs longitudinal (and, in 3D, lateral) suspension stiffness",
-                                          "> 0 N/m (traction links, guidance)")
-            if not self.wheel_radius < self.bogie.cog_height + 1.0:
-                raise DefinitionError("bogie.cog_height", "bogie CoG far below the axle", "> wheel_radius − 1 m")
-            if not self.secondary.height < self.car_body.cog_height:
-                raise DefinitionError("secondary.height", "secondary springs above the car-body CoG",
-                                      f"< car_body.cog_height = {self.car_body.cog_height:g} m")
+        kind_of(self.kind).validate(self)
 
     # --- derived -------------------------------------------------------------------------------
     @property
     def n_axles(self) -> int:
         """Axles (contact points along the track) of this car."""
-        return {"moving_force": 4, "moving_mass": 1, "sprung_mass": 1, "rigid_bar": 2}.get(self.kind, 4)
+        return len(self.axle_offsets())
 
     def axle_offsets(self) -> tuple[float, ...]:
         """Axle positions relative to the car centre [m] (+ = front), front first."""
-        lc, lt = self.bogie_centre_distance / 2, self.wheelbase / 2
-        if self.kind in ("moving_mass", "sprung_mass"):
-            return (0.0,)
-        if self.kind == "rigid_bar":
-            return (lc, -lc)
-        return (lc + lt, lc - lt, -lc + lt, -lc - lt)
+        return kind_of(self.kind).axle_offsets(self)
 
     @property
     def total_mass(self) -> float:
         """Mass of the whole car [kg]."""
-        if self.kind == "moving_force":
-            return self.load * self.n_axles / GRAVITY if self.load else self.car_body.mass
-        if self.kind in ("moving_mass",):
-            return self.car_body.mass
-        if self.kind == "sprung_mass":
-            return self.car_body.mass + self.unsprung_mass
-        if self.kind == "rigid_bar":
-            return self.car_body.mass + 2 * self.unsprung_mass
-        return self.car_body.mass + 2 * self.bogie.mass + 4 * self.wheelset.mass
+        return kind_of(self.kind).total_mass(self)
 
     def static_axle_loads(self) -> tuple[float, ...]:
         """Static axle forces [N] (weight shares) in the order of :meth:`axle_offsets`."""
-        if self.kind == "moving_force" and self.load:
-            return (self.load,) * self.n_axles
-        w = self.total_mass * GRAVITY
-        n = len(self.axle_offsets())
-        return (w / n,) * n
+        return kind_of(self.kind).static_axle_loads(self)
 
 
 def vehicle_from_mapping(data: dict, path: str = "vehicle") -> VehicleType:

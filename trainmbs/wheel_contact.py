@@ -269,7 +269,7 @@ class ProfileContacts:
         # relative to the (irregular) rail: the rail offsets and rates under which this state was
         # solved (those of the last update: the contact points have already moved on to the coming
         # step's, which differ by the irregularity over one step, ~0.1 mm at 300 km/h)
-        applied = np.array([(rc.ry, rc.offset_z + rc.r, *rc._conv) for rc in rails])
+        applied = np.array([(rc.ry, rc.offset_z + rc.r, *rc.convective) for rc in rails])
         if len(self._applied) != len(applied):
             self._applied = applied
         rel[:, 1:] -= self._applied[:, :2]

@@ -1,0 +1,121 @@
+"""What a wheel–rail model provides to a run.
+
+A wheel–rail model decides, for the contact points of the cars it applies to, the normal law and
+the lateral restraint of each contact connector, adds its own per-wheelset elements (creep
+elements, centre guidance, per-wheel profile laws), updates its explicit state every step, and
+reports what only it knows: the wheel's lift above the rail, the lateral wheel–rail force, the
+wheelsets' lateral position relative to the rails and the derailment check. Cars it does not apply
+to (``wheelsets`` models on cars without wheelsets) are run with the guidance model.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, ClassVar
+
+import exudyn as exu
+import numpy as np
+
+from ..contact_law import ContactLaw
+from ..feature import Derailment, Feature
+
+if TYPE_CHECKING:
+    from ..assembly import Model
+    from ..consist import Train
+    from ..rail_contacts import ContactInfo
+    from ..vehicle_kinds import CarModel, ContactPoint
+
+#: lift checks run every this many steps for models without their own explicit wheel state
+LIFT_CHECK_EVERY = 10
+
+
+@dataclass(frozen=True)
+class ContactSetup:
+    """How one contact connector is made: its normal ``law``, whether it has its own longitudinal
+    guidance to s(t) (``guide``; else the model guides the wheelset centre), the per-wheel compiled
+    law that replaces the normal law (``wheel_law``) and the marker's lateral rest position
+    relative to its rail [m]."""
+
+    law: ContactLaw
+    guide: bool
+    wheel_law: object | None
+    lateral_rest: float
+
+
+class WheelRailModel(Feature):
+    """A wheel–rail model of one run (one instance per run, built by :func:`trainmbs.contact_models.model`)."""
+
+    name: ClassVar[str] = ""
+    #: applies only to cars running on wheelsets (else the guidance model takes the car)
+    wheelsets: ClassVar[bool] = False
+    #: the contact connectors' forces are stored (not rebuilt from the gap)
+    stores_forces: ClassVar[bool] = False
+
+    def __init__(self, model: Model) -> None:
+        self.model = model
+        self.contacts: list[ContactInfo] = []      # the contacts this model owns, in model order
+        self.flange_clearance: float | None = None  # m: where the flange touches (lateral models)
+
+    def applies_to(self, car: CarModel) -> bool:
+        """Whether this model runs ``car``."""
+        from ..vehicle_kinds import kind_of
+        return not self.wheelsets or kind_of(car.vehicle.kind).wheelsets
+
+    def setup(self, car: CarModel, train: Train) -> list[ContactSetup]:
+        """The connector set-up of each of ``car``'s contact points (in their order)."""
+        return [ContactSetup(cp.law, True, None, float(cp.y - self._line(train, cp).y)) for cp in car.contacts]
+
+    def add_car(self, car: CarModel, train: Train, contacts: list[ContactInfo]) -> None:
+        """After ``car``'s contacts exist: the model's own elements of the car."""
+        self.contacts.extend(contacts)
+
+    def wheel_lift(self, c: ContactInfo, dy: np.ndarray, dz: np.ndarray) -> np.ndarray:
+        """Gap [m] of contact ``c`` between wheel and rail (positive = lifted) from its connector's
+        lateral and vertical displacement histories dy, dz [m]."""
+        return dz
+
+    def lateral_force(self, c: ContactInfo, dy: np.ndarray, force: np.ndarray | None) -> np.ndarray:
+        """Lateral force of the rail on the wheel [N] (towards +y positive) from the connector's
+        lateral displacement dy [m] or its force history (nt × 3) [N]."""
+        return -c.contact.law.ky * dy
+
+    def check(self, t: float, step: int) -> None:
+        """A wheel lifted above the run's derailment limit [m] ends the run (every
+        LIFT_CHECK_EVERY steps, from the active connector's vertical displacement)."""
+        if step % LIFT_CHECK_EVERY or not self.contacts:
+            return
+        mbs, limit = self.model.mbs, self.model.derailment_lift
+        for c in self.contacts:
+            lift = mbs.GetObjectOutput(c.contact.active_connector, exu.OutputVariableType.Displacement)[2]
+            if lift > limit:
+                raise Derailment(f"{c.point.label} lifted {1e3 * lift:.1f} mm at t = {t:.3f} s",
+                                 dict(time=float(t), contact=c.point.label, lift=float(lift)))
+
+    def static_positions(self) -> list:
+        """State the static solution is repeated until it no longer changes (explicit contact
+        geometry that follows the wheels; empty: one static solution suffices)."""
+        return []
+
+    def prepenetrate(self, q: np.ndarray) -> None:
+        """Adjust the start coordinates ``q`` of the static solution (in place)."""
+
+    def _line(self, train: Train, cp: ContactPoint):
+        return self.model.geometry(train.track).rails[cp.rail]
+
+
+#: longitudinal guidance of a wheelset centre to s(t) for the lateral models: stiffness [N/m] and
+#: damping [N·s/m] (stiff against the traction forces, the wheels themselves are free along the rail)
+CENTRE_GUIDANCE_K, CENTRE_GUIDANCE_C = 1e8, 4e5
+
+
+def guide_wheelset_centres(model: Model, car: CarModel, train: Train) -> None:
+    """Longitudinal guidance of every wheelset centre of ``car`` to its track coordinate s(t)
+    (the lateral models free the wheels' own contacts along the rail)."""
+    import exudyn.itemInterface as eii
+
+    from ..contact import add_guidance
+    mbs, geom = model.mbs, model.geometry(train.track)
+    anchor = [float(v) for v in geom.position(0.0)[0] + car.vehicle.wheel_radius * geom.frame(0.0)[2][0]]
+    for ws in car.wheelsets():
+        mc = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=ws.body, localPosition=[0.0, 0.0, 0.0]))
+        mg = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=model.ground, localPosition=anchor))
+        add_guidance(mbs, mg, mc, ws.position[0], CENTRE_GUIDANCE_K, CENTRE_GUIDANCE_C, model.guidance(train))

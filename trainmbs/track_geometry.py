@@ -1,0 +1,92 @@
+"""Track geometry: the map from the track coordinate s [m] to position and frame, with the rail
+lines of each track in that frame.
+
+Everything that places something along a track — cars, contact points and their rails, guidance,
+irregularities, results and the recording — asks a :class:`TrackGeometry`, never assumes x = s.
+Today's tracks are straight along x (the simplest case): the centre line runs through (s, y_c, z_r)
+with tangent x, lateral y and normal z; each rail is a line at its lateral offset and height in
+that frame — on the bridge the basis' rail line (:class:`bridges.modal_basis.Line`, with the
+deck's FE interpolation between ``start`` and ``end``), on the approaches a rigid
+:class:`TrackLine`. A curved alignment (issue 17) implements the same methods.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bridges.modal_basis import Line, ModalBasis
+
+#: half gauge of a rigid track without a bridge (rails at ±0.75 m) [m]
+RIGID_HALF_GAUGE = 0.75
+
+
+@dataclass(frozen=True)
+class TrackLine:
+    """A rail line of rigid track (no bridge): lateral position y [m] and rail-top height z [m]
+    (``start`` > ``end``: no part of it is on a bridge)."""
+
+    name: str
+    y: float
+    z: float
+    start: float = np.inf
+    end: float = -np.inf
+
+
+RailLine = Line | TrackLine
+
+
+@dataclass(frozen=True)
+class TrackGeometry:
+    """A straight track: ``index``, its two rail lines (left, right) and the frame along s."""
+
+    index: int
+    rails: tuple[RailLine, RailLine]
+
+    @classmethod
+    def of(cls, basis: ModalBasis | None, track: int) -> "TrackGeometry":
+        """Track ``track`` of the bridge ``basis`` (its rail lines), or a rigid straight track
+        (rails at ±RIGID_HALF_GAUGE, rail top at z = 0) without a bridge."""
+        if basis is not None:
+            return cls(track, (basis.rail_line(track, 0), basis.rail_line(track, 1)))
+        return cls(track, (TrackLine(f"track{track}.rail0", RIGID_HALF_GAUGE, 0.0),
+                           TrackLine(f"track{track}.rail1", -RIGID_HALF_GAUGE, 0.0)))
+
+    @property
+    def centre_y(self) -> float:
+        """Lateral position of the track centre [m] (midway between the rails)."""
+        return 0.5 * (self.rails[0].y + self.rails[1].y)
+
+    @property
+    def rail_z(self) -> float:
+        """Rail-top height [m]."""
+        return self.rails[0].z
+
+    def position(self, s: np.ndarray | float) -> np.ndarray:
+        """Points of the track centre line at rail-top height at s [m] (n × 3)."""
+        s = np.atleast_1d(np.asarray(s, float))
+        return np.stack([s, np.full(len(s), self.centre_y), np.full(len(s), self.rail_z)], axis=1)
+
+    def frame(self, s: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Tangent, lateral (left) and normal (up) unit vectors at s [m] (each n × 3)."""
+        n = len(np.atleast_1d(s))
+        return tuple(np.repeat(np.eye(3)[k][None], n, axis=0) for k in range(3))
+
+    def rail_position(self, rail: int, s: np.ndarray | float) -> np.ndarray:
+        """Points of rail ``rail`` (0 left, 1 right) at s [m] (n × 3)."""
+        line = self.rails[rail]
+        p = self.position(s)
+        _, lateral, normal = self.frame(s)
+        return p + (line.y - self.centre_y) * lateral + (line.z - self.rail_z) * normal
+
+    def approach_anchor(self, rail: int) -> list[float]:
+        """Where the approach-track marker of a contact on ``rail`` sits [m]: at s = 0. On straight
+        track a contact connector's lateral and vertical components do not depend on s, so one
+        fixed marker serves a contact along the whole approach (its longitudinal guidance takes
+        s(t) from its own offset)."""
+        return [float(v) for v in self.rail_position(rail, 0.0)[0]]
+
+    def on_bridge(self, rail: int, s: np.ndarray) -> np.ndarray:
+        """Whether positions s [m] of ``rail`` lie on the bridge."""
+        line = self.rails[rail]
+        return (s >= line.start) & (s <= line.end)
