@@ -16,6 +16,7 @@ MODELS: dict[str, str] = {
     "guidance": "guidance:Guidance",
     "creep": "linear_creep:LinearCreep",
     "profile": "profile:ProfileContact",
+    "vertical": "vertical:VerticalOnly",
 }
 
 

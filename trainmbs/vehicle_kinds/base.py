@@ -133,10 +133,13 @@ class VehicleKind:
     """One vehicle kind: its layout (pure data) and its Exudyn builder.
 
     ``wheelsets``: the car runs on rigid wheelsets in bogies (lateral wheel–rail models, Jacobs
-    bogies and the wheelset checks apply); otherwise its contact points are guided."""
+    bogies and the wheelset checks apply); otherwise its contact points are guided. ``planar``:
+    the car moves in the vertical plane only (its contacts need no lateral restraint)."""
 
     name: ClassVar[str] = ""
     wheelsets: ClassVar[bool] = False
+    #: every body is restrained to the vertical plane (or tied laterally to one that is)
+    planar: ClassVar[bool] = False
 
     # --- layout (no solver) ----------------------------------------------------------------------
     def axle_offsets(self, v: VehicleType) -> tuple[float, ...]:

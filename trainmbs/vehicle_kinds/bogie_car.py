@@ -30,7 +30,6 @@ class Car3D(VehicleKind):
 
     name = "car_3d"
     wheelsets = True
-    planar = False
 
     def total_mass(self, v: VehicleType) -> float:
         return v.car_body.mass + 2 * v.bogie.mass + 4 * v.wheelset.mass

@@ -18,6 +18,7 @@ class RigidBar(VehicleKind):
     ``unsprung_mass`` [kg] per unit."""
 
     name = "rigid_bar"
+    planar = True          # the bar is restrained to the plane; its wheels are tied to it laterally
 
     def axle_offsets(self, v: VehicleType) -> tuple[float, ...]:
         lc = v.bogie_centre_distance / 2
