@@ -17,6 +17,7 @@ import numpy as np
 
 from .base.errors import SolverError
 from .ffrf import SOLVER_FAILURES, add_bridge
+from .integration import SensorHistories, dynamic_settings
 from .modal_basis import ModalBasis
 from .moving_contact import MovingRailForce, allocation_warning_off
 from .moving_loads import MovingLoadCase, track_lines, train_modal_forces, train_static
@@ -24,19 +25,9 @@ from .results import MovingLoadResult, deck_accel_points, response_histories
 
 
 def simulation_settings(dt: float, end_time: float, spectral_radius: float = 1.0) -> exu.SimulationSettings:
-    """Generalized-α (ρ∞ = 1: trapezoidal rule) with modified Newton and the sparse solver."""
-    s = exu.SimulationSettings()
-    s.timeIntegration.numberOfSteps = int(round(end_time / dt))
-    s.timeIntegration.endTime = s.timeIntegration.numberOfSteps * dt
-    s.timeIntegration.generalizedAlpha.spectralRadius = spectral_radius
-    s.timeIntegration.newton.useModifiedNewton = True
-    s.timeIntegration.newton.relativeTolerance = 1e-8
-    s.timeIntegration.verboseMode = 0
-    s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
-    s.solution.file.write = False
-    s.solution.sensors.writePeriod = dt
-    s.show.computationTime = False
-    return s
+    """Generalized-α (ρ∞ = 1: trapezoidal rule) on step ``dt`` [s] to ``end_time`` [s], Newton
+    relative tolerance 1e-8, sensors written every step (:func:`bridges.integration.dynamic_settings`)."""
+    return dynamic_settings(dt, end_time, spectral_radius=spectral_radius, relative_tolerance=1e-8)
 
 
 def solve_exudyn(basis: ModalBasis, case: MovingLoadCase, keep_histories: bool = True,
@@ -119,11 +110,8 @@ def solve_exudyn(basis: ModalBasis, case: MovingLoadCase, keep_histories: bool =
         raise failure[0]
     if not ok:
         raise SolverError(mbs.systemData.GetTime(), "Newton iterations did not converge (step too large?)")
-    qh = mbs.GetSensorStoredData(s_q)
-    ah = mbs.GetSensorStoredData(s_a)
-    # drop duplicated time rows (the initial state may be written twice)
-    t, keep = np.unique(qh[:, 0], return_index=True)
-    q, qdd = qh[keep, 1:], ah[keep, 1:]
+    histories = SensorHistories(mbs, s_q)
+    t, q, qdd = histories.t, histories(s_q), histories(s_a)
     if not np.all(np.isfinite(q)):
         bad = t[np.argmax(~np.all(np.isfinite(q), axis=1))]
         raise SolverError(float(bad), "non-finite modal coordinates")

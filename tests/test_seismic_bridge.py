@@ -9,6 +9,7 @@ import pytest
 from bridges import BridgeDefinition, DefinitionError, Damping, ModeSelection, Section
 from bridges.beam_model import build_beam_basis
 from bridges.exudyn_solver import simulation_settings
+from bridges.integration import SensorHistories
 from bridges.ffrf import add_bridge
 from bridges.ground_motion import (G, GroundMotion, clough_penzien_psd, from_at2, from_csv, jennings_housner,
                                    psd_one_sided, read_at2, synthetic)
@@ -111,9 +112,8 @@ def exudyn_seismic(basis, motion, t_end):
                                        storeInternal=True))
     mbs.Assemble()
     exu.SolveDynamic(mbs, simulation_settings(motion.dt, t_end, spectral_radius=1.0))
-    d = mbs.GetSensorStoredData(s_q)
-    _, keep = np.unique(d[:, 0], return_index=True)
-    return d[keep, 0], d[keep, 1:]
+    h = SensorHistories(mbs, s_q)
+    return h.t, h(s_q)
 
 
 @pytest.mark.parametrize("axis", [1, 2])
@@ -169,9 +169,8 @@ def exudyn_multi(basis, drives, t_end, dt):
                                        storeInternal=True))
     mbs.Assemble()
     exu.SolveDynamic(mbs, simulation_settings(dt, t_end, spectral_radius=1.0))
-    d = mbs.GetSensorStoredData(s_q)
-    _, keep = np.unique(d[:, 0], return_index=True)
-    return d[keep, 0], d[keep, 1:]
+    h = SensorHistories(mbs, s_q)
+    return h.t, h(s_q)
 
 
 def midspan_z(basis):
