@@ -3,16 +3,19 @@ forces and static influence lines both solvers share (Yang–Yau–Wu §2.6).
 
 An axle load P on a track acts as P/2 downward on each of the track's two rail lines, interpolated
 with the element's own shape functions along the line (:meth:`Line.locate_exact`: cubic on the
-beam spine, quadratic on Hex20 faces), exactly as the Exudyn moving forces apply it.
+beam spine, quadratic on Hex20 faces), exactly as the Exudyn moving forces apply it. The same
+sums serve any point forces on rail lines given as plain arrays (:func:`point_modal_forces`,
+:func:`point_static`: the train simulator's contact forces).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
 from .base.errors import DefinitionError
-from .modal_basis import ModalBasis
+from .modal_basis import Line, ModalBasis
 
 
 @dataclass(frozen=True)
@@ -63,7 +66,7 @@ class MovingLoadCase:
         return np.arange(n) * dt
 
 
-def track_lines(basis: ModalBasis, track: int):
+def track_lines(basis: ModalBasis, track: int) -> tuple[Line, Line]:
     """The two rail lines of ``track``; a clear error if the bridge has no such track."""
     n_tracks = len(basis.rail_lines()) // 2
     if not 0 <= track < n_tracks:
@@ -71,25 +74,57 @@ def track_lines(basis: ModalBasis, track: int):
     return basis.rail_line(track, 0), basis.rail_line(track, 1)
 
 
+def _point_sum(table: np.ndarray, lines: Sequence[Line | None], s: np.ndarray, Q: np.ndarray,
+               exact: bool) -> np.ndarray:
+    """Σ_j Q_j · Σ_k w_jk · table[p_jk] (nt × c): point values ``table`` (P × c) interpolated at
+    the positions s[:, j] [m] on ``lines[j]`` and weighted with Q[:, j]; None lines add nothing."""
+    s, Q = np.asarray(s, float), np.asarray(Q, float)
+    out = np.zeros((s.shape[0], table.shape[1]))
+    for j, line in enumerate(lines):
+        if line is None:
+            continue
+        idx, w, _ = line.locate_exact(s[:, j]) if exact else line.locate(s[:, j])
+        out += Q[:, j:j + 1] * np.einsum("tk,tkc->tc", w, table[idx])
+    return out
+
+
+def point_modal_forces(basis: ModalBasis, lines: Sequence[Line | None], s: np.ndarray, Q: np.ndarray,
+                       exact: bool = True) -> np.ndarray:
+    """Generalised modal forces (nt × n) of vertical point forces Q [N] (nt × k, downward positive)
+    at positions s [m] (nt × k) along ``lines`` (one rail line per column; None for a force that
+    is not on the bridge, e.g. on the rigid track); zero where a position is off its line.
+
+    ``exact``: interpolate with the element's own shape functions (:meth:`Line.locate_exact`, as
+    :class:`~bridges.moving_contact.MovingRailForce` applies a force); False: with the 3-node
+    quadratic of :meth:`Line.locate` (as a :class:`~bridges.moving_contact.MovingRailPoint`
+    marker applies a contact force)."""
+    return -_point_sum(basis.shape_z(), lines, s, Q, exact)
+
+
+def point_static(basis: ModalBasis, lines: Sequence[Line | None], s: np.ndarray, Q: np.ndarray,
+                 names: list[str], exact: bool = True) -> np.ndarray:
+    """Exact static responses (nt × r) of ``names`` to the point forces of
+    :func:`point_modal_forces` (same arguments), from the responses' static influence values."""
+    table = (np.stack([basis.responses[n].static for n in names], axis=1) if names
+             else np.zeros((len(basis.points), 0)))
+    return _point_sum(table, lines, s, Q, exact)
+
+
+def _unit_axle(basis: ModalBasis, track: int, s: np.ndarray) -> tuple[tuple[Line, Line], np.ndarray, np.ndarray]:
+    """A unit axle load at positions s [m] on ``track`` as two point-force columns of ½ N."""
+    s = np.atleast_1d(np.asarray(s, float))
+    return track_lines(basis, track), np.column_stack([s, s]), np.full((len(s), 2), 0.5)
+
+
 def unit_load_modal_force(basis: ModalBasis, track: int, s: np.ndarray) -> np.ndarray:
     """Generalised modal forces (m × n) of a unit downward axle load at positions s [m] on
     ``track`` (half on each rail); zero off the bridge."""
-    out = np.zeros((len(np.atleast_1d(s)), basis.n_modes))
-    shz = basis.shape_z()
-    for line in track_lines(basis, track):
-        idx, w, _ = line.locate_exact(s)
-        out -= 0.5 * np.einsum("mk,mkn->mn", w, shz[idx])
-    return out
+    return point_modal_forces(basis, *_unit_axle(basis, track, s))
 
 
 def unit_load_static(basis: ModalBasis, track: int, s: np.ndarray, names: list[str]) -> np.ndarray:
     """Exact static responses (m × r) to a unit downward axle load at positions s [m]."""
-    out = np.zeros((len(np.atleast_1d(s)), len(names)))
-    table = np.stack([basis.responses[n].static for n in names], axis=1) if names else np.zeros((len(basis.points), 0))
-    for line in track_lines(basis, track):
-        idx, w, _ = line.locate_exact(s)
-        out += 0.5 * np.einsum("mk,mkr->mr", w, table[idx])
-    return out
+    return point_static(basis, *_unit_axle(basis, track, s), names)
 
 
 def axle_sum(unit: np.ndarray, grid_step: float, positions: np.ndarray, loads: np.ndarray,

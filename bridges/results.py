@@ -59,13 +59,17 @@ def midspan_accel_index(basis: ModalBasis) -> np.ndarray:
 
 def response_histories(basis: ModalBasis, names: list[str], q: np.ndarray, forces: np.ndarray,
                        static: np.ndarray) -> np.ndarray:
-    """Mode-acceleration method: R = R_static + Σ r_i (q_i − F_i/ω_i²) (nt × r)."""
+    """Mode-acceleration method (nt × r): R = R_static + Σ_i r_i (q_i − F_i/ω_i²) + Σ_b r_b q_b.
+
+    ``q`` (nt × n) modal coordinates, ``forces`` (nt × n) modal forces of the loads whose exact
+    static responses are ``static`` (nt × r); i runs over the eigenmodes, b over the Craig–Bampton
+    constraint modes, whose coordinates are the support displacements (their responses r_b are the
+    static responses to them: a settled or moving support adds its quasi-static part)."""
     if not names:
         return np.zeros((len(q), 0))
     modal = np.stack([basis.responses[n].modal for n in names], axis=1)
-    n_eig = len(basis.frequencies)
-    qd = q[:, :n_eig] - forces[:, :n_eig] / basis.omega**2
-    return static + qd @ modal[:n_eig]
+    n = len(basis.frequencies)
+    return static + (q[:, :n] - forces[:, :n] / basis.omega**2) @ modal[:n] + q[:, n:] @ modal[n:]
 
 
 @dataclass
