@@ -19,7 +19,7 @@ from .base.errors import SolverError
 from .ffrf import SOLVER_FAILURES, add_bridge
 from .integration import SensorHistories, dynamic_settings
 from .modal_basis import ModalBasis
-from .moving_contact import MovingRailForce, allocation_warning_off
+from .moving_contact import MovingRailForce, allocation_warning_off, place_forces
 from .moving_loads import MovingLoadCase, track_lines, train_modal_forces, train_static
 from .results import MovingLoadResult, deck_accel_points, response_histories
 
@@ -49,18 +49,15 @@ def solve_exudyn(basis: ModalBasis, case: MovingLoadCase, keep_histories: bool =
     end = case.duration(basis)
     every = max(1, int(end / dt / 200))
     step = [0]
-    # a pool of moving contact points per rail, as many as axles can be on the bridge at once: the
-    # cost then scales with the axles on the span, not with the train length
-    pos = np.asarray(case.positions, float)
+    # a pool of moving forces per rail, as many as axles can be on the bridge at once: the cost
+    # then scales with the axles on the span, not with the train length. The axles on a line at
+    # any time are consecutive in position order, so axle k takes force k mod n_pool.
+    order = np.argsort(np.asarray(case.positions, float), kind="stable")
+    pos = np.asarray(case.positions, float)[order]
+    half = 0.5 * np.asarray(case.loads, float)[order]
     span = max(ln.end - ln.start for ln in lines)
     n_pool = int(max(np.searchsorted(pos, pos + span, side="right") - np.arange(len(pos)))) + 1
-    pools = []
-    for line in lines:
-        slots = []
-        for _ in range(n_pool):
-            slots.append([MovingRailForce(mbs, body, line), None])   # force, axle index using it
-        pools.append((line, slots))
-    half = 0.5 * np.asarray(case.loads, float)
+    pools = [(line, [MovingRailForce(mbs, body, line) for _ in range(n_pool)]) for line in lines]
 
     failure: list[BaseException] = []
 
@@ -74,22 +71,11 @@ def solve_exudyn(basis: ModalBasis, case: MovingLoadCase, keep_histories: bool =
 
     def move(t: float) -> None:
         s_all = v * t - pos                         # t is the END of the step (exudyn notes §2)
-        for line, slots in pools:
-            on = (s_all >= line.start) & (s_all <= line.end)
-            active = set(np.nonzero(on)[0].tolist())
-            for slot in slots:                       # release slots of axles that left
-                if slot[1] is not None and slot[1] not in active:
-                    slot[0].set_force(0.0)
-                    slot[1] = None
-            used = {slot[1] for slot in slots}
-            free = [slot for slot in slots if slot[1] is None]
-            for k in active - used:                  # take a slot for axles that entered
-                slot = free.pop()
-                slot[1] = k
-                slot[0].set_force(-float(half[k]))
-            for slot in slots:
-                if slot[1] is not None:
-                    slot[0].move(float(s_all[slot[1]]))
+        for line, forces in pools:
+            k = np.nonzero((s_all >= line.start) & (s_all <= line.end))[0]
+            s, fz = np.full(n_pool, -np.inf), np.zeros(n_pool)
+            s[k % n_pool], fz[k % n_pool] = s_all[k], -half[k]
+            place_forces(forces, s, fz)
         step[0] += 1
         if progress is not None and step[0] % every == 0:
             progress(t, end)

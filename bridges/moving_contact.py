@@ -6,16 +6,17 @@ weights follow the position s each step (exact along Hex20 edges; on the beam sp
 through exact mode values 0.5 m apart at 1 m elements, see :func:`Line.locate`); off the bridge a
 ground marker at (s, y, z). A :class:`MovingRailForce` applies a force with the element's own
 interpolation (:meth:`Line.locate_exact`, cubic on the beam spine) split over markers of at most
-two nodes, so its modal force is the fast path's exactly. Exudyn passes the
-END of the step to PreStep functions, so callers update with the position at that time
-(exudyn notes §2). The marker velocity is the material velocity only: a convective v·∂w/∂x term,
-where needed, is added by the contact law using :meth:`MovingRailPoint.slope_weights`.
+two nodes, so its modal force is the fast path's exactly (:func:`bridges.moving_loads.point_modal_forces`);
+:func:`place_forces` places all forces of one rail line at once, releasing those off the line.
+Exudyn passes the END of the step to PreStep functions, so callers update with the position at
+that time (exudyn notes §2). The marker velocity is the material velocity only: a convective
+v·∂w/∂x term, where needed, is added by the contact law (slopes from :meth:`Line.locate_with_slope`).
 """
 from __future__ import annotations
 
 import math
 from contextlib import contextmanager
-from typing import Iterator
+from typing import Iterator, Sequence
 
 import exudyn as exu
 import exudyn.itemInterface as eii
@@ -87,25 +88,6 @@ class MovingRailPoint:
         self.s = float(s)
         return on
 
-    def set_location(self, nodes: list[int], weights: list[float], s: float) -> None:
-        """Put the bridge marker at precomputed segment ``nodes`` and ``weights`` (position s [m]
-        on the bridge); used by callers that locate many points at once with :meth:`Line.locate`."""
-        if nodes != self.nodes:
-            self.nodes = nodes
-            self.mbs.SetMarkerParameter(self.bridge_marker, "meshNodeNumbers", nodes)
-        self.weights = weights
-        self.mbs.SetMarkerParameter(self.bridge_marker, "weightingFactors", weights)
-        self.on_bridge = True
-        self.s = float(s)
-
-    def slope_weights(self) -> list[float]:
-        """d(weights)/ds [1/m] at the current position (for the convective term v·∂u/∂s)."""
-        if not self.on_bridge:
-            return [0.0, 0.0, 0.0]
-        k, xi = self.line.segment_at(self.s)
-        h = self.line.x1[k] - self.line.x0[k]
-        return [(4 * xi - 3) / h, (4 - 8 * xi) / h, (4 * xi - 1) / h]
-
 
 class MovingRailForce:
     """A vertical force moving along rail line ``line`` of ``body`` on the bridge.
@@ -134,19 +116,39 @@ class MovingRailForce:
                 visualization=eii.VMarkerSuperElementPosition(show=False)))
             self.markers.append(m)
             self.loads.append(mbs.AddLoad(eii.LoadForceVector(markerNumber=m, loadVector=[0.0, 0.0, 0.0])))
+        self.fz = 0.0
 
     def set_force(self, fz: float) -> None:
-        """Set the vertical force [N] (up positive; 0 releases it)."""
-        for load in self.loads:
-            self.mbs.SetLoadParameter(load, "loadVector", [0.0, 0.0, float(fz)])
+        """Set the vertical force [N] (up positive; 0 releases it); an unchanged value costs no
+        Exudyn call."""
+        fz = float(fz)
+        if fz != self.fz:
+            for load in self.loads:
+                self.mbs.SetLoadParameter(load, "loadVector", [0.0, 0.0, fz])
+            self.fz = fz
 
-    def move(self, s: float) -> None:
-        """Move the force to position s [m] on the bridge."""
-        k, xi = self.line.segment_at(s)
-        nodes = [int(i) for i in self.points[k]]
-        w = [float(v) for v in self.shape(xi)]
+    def place(self, nodes: Sequence[int], weights: Sequence[float]) -> None:
+        """Spread the force over the element points ``nodes`` with ``weights`` (one row of
+        :meth:`Line.locate_exact`); the markers' nodes change only when the segment does."""
+        nodes = [int(i) for i in nodes]
+        w = [float(v) for v in weights]
         for j, part in enumerate(self.parts):
             if nodes[part] != self.nodes[j]:
                 self.nodes[j] = nodes[part]
                 self.mbs.SetMarkerParameter(self.markers[j], "meshNodeNumbers", nodes[part])
             self.mbs.SetMarkerParameter(self.markers[j], "weightingFactors", w[part])
+
+
+def place_forces(forces: Sequence[MovingRailForce], s: np.ndarray, fz: np.ndarray) -> None:
+    """Place the moving forces of one rail line in one call: force j at s[j] [m] with the vertical
+    value fz[j] [N] (up positive) where s[j] lies on the line; released (0) where it does not
+    (an axle before or after the bridge), without moving its markers."""
+    if not forces:
+        return
+    idx, w, on = forces[0].line.locate_exact(np.asarray(s, float))
+    for j, force in enumerate(forces):
+        if on[j]:
+            force.place(idx[j], w[j])
+            force.set_force(fz[j])
+        else:
+            force.set_force(0.0)

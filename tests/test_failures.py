@@ -90,10 +90,10 @@ def test_a_bug_in_the_exudyn_moving_load_step_is_a_traceback(monkeypatch):
     basis = build_basis(BridgeDefinition(spans=(12.0,), modes=ModeSelection(count=2),
                                          section=Section(width=4.0, height=1.2)))
 
-    def broken(self, s):
+    def broken(self, nodes, weights):
         return self.no_such_attribute
 
-    monkeypatch.setattr(moving_contact.MovingRailForce, "move", broken)
+    monkeypatch.setattr(moving_contact.MovingRailForce, "place", broken)
     with pytest.raises(AttributeError, match="no_such_attribute"):
         solve_exudyn(basis, MovingLoadCase([0.0], [1e5], 50.0, tail=0.1))
 

@@ -278,3 +278,53 @@ def test_exudyn_moving_forces_per_run_within_1_percent_of_exact_sine_modes(coars
     mid, deck = reference_peaks(coarse, case, r, 20.0)
     assert abs(r.peak_midspan_acceleration / mid - 1) < 0.01
     assert abs(r.peak_acceleration / deck - 1) < 0.01
+
+
+class CountingSystem:
+    """Forwards to an Exudyn MainSystem and counts marker node changes."""
+
+    def __init__(self, mbs):
+        self.mbs, self.node_changes = mbs, 0
+
+    def __getattr__(self, name):
+        return getattr(self.mbs, name)
+
+    def SetMarkerParameter(self, marker, name, value):
+        self.node_changes += name == "meshNodeNumbers"
+        return self.mbs.SetMarkerParameter(marker, name, value)
+
+
+def test_placed_moving_forces_give_the_modal_forces_of_the_point_sums():
+    """Five forces on one rail placed in one call (two of them off the bridge, released), moved
+    once within their segments and once across segments: the Exudyn static solution of the FFRF
+    body is q = K_red⁻¹ F = F/ω² with F the numpy point sum (moving_loads.point_modal_forces) of
+    the forces on the bridge; rtol 1e-8 (a linear static solve). Marker nodes change only when a
+    force changes segment."""
+    import exudyn as exu
+
+    from bridges.ffrf import add_bridge
+    from bridges.moving_contact import MovingRailForce, place_forces
+    from bridges.moving_loads import point_modal_forces
+    basis = build_beam_basis(slender_beam(L=20.0, modes=6))
+    line = basis.rail_line(0, 0)
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    body = add_bridge(mbs, basis)
+    counting = CountingSystem(mbs)
+    forces = [MovingRailForce(mbs, body, line) for _ in range(5)]
+    for f in forces:
+        f.mbs = counting
+    fz = np.array([-1e5, -2e5, -5e4, -3e5, -1e5])
+    place_forces(forces, np.array([2.3, 7.1, -1.0, 15.55, 25.0]), fz)
+    changes = counting.node_changes
+    place_forces(forces, np.array([2.4, 7.2, -0.5, 15.6, 24.0]), fz)       # same segments (1 m elements)
+    assert counting.node_changes == changes
+    s = np.array([3.7, 8.3, -0.2, 19.2, 20.5])
+    place_forces(forces, s, fz)
+    assert counting.node_changes - changes == 2 * 3                   # 3 forces, 2 markers each
+    mbs.Assemble()
+    exu.SolveStatic(mbs, exu.SimulationSettings(), showHints=False, showCausingItems=False)
+    q = np.asarray(mbs.GetNodeOutput(body.modal_node, exu.OutputVariableType.Coordinates))
+    F = point_modal_forces(basis, [line] * 5, s[None], -fz[None])[0]
+    assert np.allclose(q, F / basis.omega**2, rtol=1e-8, atol=1e-8 * np.max(np.abs(F / basis.omega**2)))
+    assert [f.fz for f in forces] == [-1e5, -2e5, 0.0, -3e5, 0.0]
