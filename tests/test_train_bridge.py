@@ -76,6 +76,30 @@ def test_interaction_lowers_the_resonant_peak_compared_with_moving_forces(basis)
     assert mf.peak_static[mf.names.index("span0.mid.uz")] == pytest.approx(static, rel=2e-3)
 
 
+def test_moving_force_cars_of_the_train_path_match_the_moving_load_solver(basis):
+    """Moving-force cars run through the train path (one core: the train run's moving forces are
+    the moving-load solver's MovingRailForce, the results the same mode-acceleration pipeline)
+    against the fast modal moving-load solution of the same axles (exact modal integration,
+    written independently of Exudyn): two 4 × 150 kN cars at the first-mode resonance speed. The
+    peaks agree within 0.5 % (generalized-α at ρ∞ = 0.8 and h = 1 ms against the exact discrete
+    solution: its numerical damping of the 4.5 Hz mode over ~1 s is ~0.1 %), and the crawl — the
+    DAF's denominator, zero before the moving forces entered the train path's results — is the
+    exact static one to 1e-4 (both solvers sample it on their own time grids, ~0.1 m of travel
+    apart, which moves the flat maximum of an influence line by less than that)."""
+    car = load_vehicle("MOVING-FORCE-4X150KN")
+    v = basis.frequencies[0] * car.length
+    model, raw, s, ds = vbi(basis, ["MOVING-FORCE-4X150KN"] * 2, v)
+    axles = model.trains[0].axle_positions()
+    case = MovingLoadCase(tuple(axles[0] - axles), (150e3,) * len(axles), v, dt=1e-3, tail=0.2)
+    mf = solve_modal(basis, case)
+    for name in ("span0.mid.uz", "span0.mid.My"):
+        k = mf.names.index(name)
+        unit = "m" if name.endswith("uz") else "Nm"
+        assert abs(s["deck"][f"peak_{unit}"][name]) == pytest.approx(mf.peak_dynamic[k], rel=5e-3)
+        assert abs(s["deck"][f"peak_static_{unit}"][name]) == pytest.approx(mf.peak_static[k], rel=1e-4)
+    assert mf.peak_dynamic[mf.names.index("span0.mid.uz")] > 1.2 * mf.peak_static[mf.names.index("span0.mid.uz")]
+
+
 def test_opposite_directions_mirror_each_other(basis):
     """A car crossing the symmetric span towards −x gives the mirrored history of one crossing
     towards +x (checks direction, mirrored car layout and contact ordering)."""

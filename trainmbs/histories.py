@@ -20,6 +20,8 @@ class RawHistories:
 
     Labels: ``contacts`` (contact-point labels), ``tracks`` and ``rails`` (the track index and
     rail 0 left / 1 right of each contact), ``cars`` (car names, the columns of ``car_acc``);
+    moving forces of moving-force cars: ``loads`` (labels), their positions ``load_s`` [m] (nt ×
+    m), downward forces ``load_P`` [N], ``load_tracks`` and ``load_rails``;
     ``flange_clearance`` [m] of the wheel–rail model (None: no lateral wheel model). ``extra``
     holds model histories with their own time axis first (``wheelset_lateral`` [m], nt × n_ws,
     relative to the actual rails) and the ``derailment`` record."""
@@ -43,6 +45,11 @@ class RawHistories:
     rails: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
     cars: tuple[str, ...] = ()
     flange_clearance: float | None = None
+    loads: tuple[str, ...] = ()
+    load_s: np.ndarray | None = None
+    load_P: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    load_tracks: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    load_rails: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
 
     def truncated(self, n: int) -> "RawHistories":
         """The first ``n`` output times."""
@@ -50,4 +57,5 @@ class RawHistories:
         extra = {k: v[:n] if isinstance(v, np.ndarray) and v.ndim and len(v) == len(self.t) else v
                  for k, v in self.extra.items()}
         return replace(self, t=self.t[:n], q=cut(self.q), qdd=cut(self.qdd), Q=self.Q[:n], gap=self.gap[:n],
-                       s=self.s[:n], car_acc=self.car_acc[:n], Y=cut(self.Y), extra=extra)
+                       s=self.s[:n], car_acc=self.car_acc[:n], Y=cut(self.Y), load_s=cut(self.load_s),
+                       extra=extra)

@@ -16,37 +16,23 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from bridges.modal_basis import Line, ModalBasis, mode_labels
-from bridges.results import deck_accel_indices, signed_peak
+from bridges.modal_basis import ModalBasis, mode_labels
+from bridges.moving_loads import point_modal_forces, point_static
+from bridges.results import deck_accel_indices, response_histories, signed_peak
 from bridges.base.units import unit_suffix
 
 from .histories import RawHistories
 
 
-def contact_lines(basis: ModalBasis, raw: RawHistories) -> list[Line]:
-    """The bridge rail line of every contact of ``raw`` (its track and rail)."""
-    return [basis.rail_line(int(tr), int(r)) for tr, r in zip(raw.tracks, raw.rails)]
-
-
-def contact_modal_forces(basis: ModalBasis, lines: list[Line], s: np.ndarray, Q: np.ndarray) -> np.ndarray:
-    """Modal forces (nt × n) of the contact forces Q [N] (downward on the rails) at positions s [m]
-    of their rail ``lines`` (one per column)."""
-    shz = basis.shape_z()
-    f = np.zeros((len(s), basis.n_modes))
-    for i, line in enumerate(lines):
-        idx, w, _ = line.locate(s[:, i])
-        f -= Q[:, i:i + 1] * np.einsum("tk,tkn->tn", w, shz[idx])
-    return f
-
-
-def contact_static(basis: ModalBasis, lines: list[Line], s: np.ndarray, Q: np.ndarray, names: list[str]) -> np.ndarray:
-    """Exact static responses (nt × r) to the contact forces Q [N] at positions s [m] of ``lines``."""
-    table = np.stack([basis.responses[n].static for n in names], axis=1)
-    out = np.zeros((len(s), len(names)))
-    for i, line in enumerate(lines):
-        idx, w, _ = line.locate(s[:, i])
-        out += Q[:, i:i + 1] * np.einsum("tk,tkr->tr", w, table[idx])
-    return out
+def _point_forces(basis: ModalBasis, raw: RawHistories) -> list[tuple]:
+    """The deck's point loads of a run as (lines, positions s [m], downward forces [N], exact)
+    groups: the contact forces (applied through 3-node deck markers) and the moving forces of
+    moving-force cars (the element's own interpolation)."""
+    groups = [([basis.rail_line(int(tr), int(r)) for tr, r in zip(raw.tracks, raw.rails)], raw.s, raw.Q, False)]
+    if raw.loads:
+        lines = [basis.rail_line(int(tr), int(r)) for tr, r in zip(raw.load_tracks, raw.load_rails)]
+        groups.append((lines, raw.load_s, np.broadcast_to(raw.load_P, raw.load_s.shape), True))
+    return groups
 
 
 @dataclass
@@ -194,13 +180,13 @@ def analyse(raw: RawHistories, basis: ModalBasis | None) -> tuple[dict[str, Any]
                                    for k, n in enumerate(car_names)}
     if basis is not None and raw.q is not None:
         names = list(basis.responses)
-        lines = contact_lines(basis, raw)
-        forces = contact_modal_forces(basis, lines, raw.s, raw.Q)
-        quasi_static = contact_static(basis, lines, raw.s, raw.Q, names)
-        modal = np.stack([basis.responses[n].modal for n in names], axis=1)
-        n = len(basis.frequencies)            # eigenmodes; Craig–Bampton constraint modes follow the supports
-        dyn = quasi_static + (raw.q[:, :n] - forces[:, :n] / basis.omega**2) @ modal[:n] + raw.q[:, n:] @ modal[n:]
-        crawl = contact_static(basis, lines, raw.s, np.broadcast_to(raw.Q[0], raw.Q.shape), names)
+        groups = _point_forces(basis, raw)
+        forces = sum(point_modal_forces(basis, ln, s, f, exact=ex) for ln, s, f, ex in groups)
+        quasi_static = sum(point_static(basis, ln, s, f, names, exact=ex) for ln, s, f, ex in groups)
+        dyn = response_histories(basis, names, raw.q, forces, quasi_static)
+        # the crawl: every contact at its static wheel load (the moving forces are constant)
+        crawl = sum(point_static(basis, ln, s, np.broadcast_to(f[0], f.shape) if len(f) else f, names, exact=ex)
+                    for ln, s, f, ex in groups)
         data.update(_deck_variables(basis, names, dyn, crawl, coords))
         acc = raw.qdd @ basis.shape_z()[deck_accel_indices(basis)].T
         data["deck_acceleration_max"] = (("time",), np.max(np.abs(acc), axis=1),

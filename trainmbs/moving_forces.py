@@ -1,17 +1,19 @@
 """Moving forces of moving-force cars in a train run: each force point of a car travels along its
-rail and loads the deck through a moving deck point while it is on the bridge (Yang–Yau–Wu §2.2)."""
+rail and loads the deck with the element's own interpolation while it is on the bridge
+(:class:`bridges.moving_contact.MovingRailForce`, the moving-load solver's forces; Yang–Yau–Wu §2.2)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import exudyn as exu
-import exudyn.itemInterface as eii
+import numpy as np
 
 from bridges.ffrf import BridgeBody
-from bridges.moving_contact import MovingRailPoint
+from bridges.moving_contact import MovingRailForce, place_forces
 
 from .consist import Train
-from .feature import Feature
+from .feature import Feature, Rows
+from .histories import RawHistories
 from .rail_contacts import travel
 from .track_geometry import TrackGeometry
 from .track_support import RigidSupport
@@ -20,50 +22,54 @@ from .vehicle_kinds import CarModel, ForcePoint
 
 @dataclass
 class LoadInfo:
-    """A moving force: deck point (None off the bridge lines), Exudyn load, force point, train and
-    car index, position s at t = 0 [m] and whether it is on the bridge now."""
+    """A moving force: its force point, train and car index, position s at t = 0 [m], track
+    geometry and (on a bridge rail line) its Exudyn force."""
 
-    point: MovingRailPoint | None
-    load: int | None
     force: ForcePoint
     train: int
     car: int
     s0: float
-    on: bool = False
+    track: TrackGeometry
+    load: MovingRailForce | None = None
 
 
 class MovingForces(Feature):
-    """All moving forces of a run."""
+    """All moving forces of a run, grouped by bridge rail line."""
 
     def __init__(self, mbs: exu.MainSystem, trains: list[Train], support: RigidSupport,
                  bridge: BridgeBody | None) -> None:
         self.mbs, self.trains, self.support, self.bridge = mbs, trains, support, bridge
         self.loads: list[LoadInfo] = []
+        self._lines: dict[tuple[int, int], list[int]] = {}
 
     def add_car(self, car: CarModel, geometry: TrackGeometry, train: int, index: int) -> None:
         """The force points of ``car`` (on ``geometry``'s rails)."""
         for fp in car.forces:
-            s0 = float(car.centre + fp.offset)
             line = geometry.rails[fp.rail]
+            ld = LoadInfo(fp, train, index, float(car.centre + fp.offset), geometry)
             if self.support.carries(line):
-                pt = MovingRailPoint(self.mbs, self.bridge, line, s0)
-                load = self.mbs.AddLoad(eii.LoadForceVector(markerNumber=pt.bridge_marker, loadVector=[0.0, 0.0, 0.0]))
-                self.loads.append(LoadInfo(pt, load, fp, train, index, s0))
-            else:
-                self.loads.append(LoadInfo(None, None, fp, train, index, s0))
+                ld.load = MovingRailForce(self.mbs, self.bridge, line)
+                self._lines.setdefault((geometry.index, fp.rail), []).append(len(self.loads))
+            self.loads.append(ld)
+
+    def positions_array(self, t: np.ndarray) -> np.ndarray:
+        """Position histories along the tracks [m] of every force at times t [s] (nt × m)."""
+        if not self.loads:
+            return np.zeros((len(t), 0))
+        tr = travel(self.trains, t)
+        return np.stack([ld.s0 + tr[ld.train] for ld in self.loads], axis=1)
 
     def update(self, t: float, static: bool) -> None:
-        if not self.loads:
+        if not self._lines:
             return
         tr = travel(self.trains, t)[:, 0]
-        for ld in self.loads:
-            if ld.point is None:
-                continue
-            s = ld.s0 + tr[ld.train]
-            line = ld.point.line
-            on = line.start <= s <= line.end
-            if on:
-                ld.point.update(s)
-            if on != ld.on:
-                self.mbs.SetLoadParameter(ld.load, "loadVector", [0.0, 0.0, -ld.force.load if on else 0.0])
-                ld.on = on
+        for idx in self._lines.values():
+            s = np.array([self.loads[i].s0 + tr[self.loads[i].train] for i in idx])
+            place_forces([self.loads[i].load for i in idx], s, np.array([-self.loads[i].force.load for i in idx]))
+
+    def collect(self, raw: RawHistories, rows: Rows) -> None:
+        raw.loads = tuple(ld.force.label for ld in self.loads)
+        raw.load_s = self.positions_array(raw.t)
+        raw.load_P = np.array([ld.force.load for ld in self.loads])
+        raw.load_tracks = np.array([ld.track.index for ld in self.loads], int)
+        raw.load_rails = np.array([ld.force.rail for ld in self.loads], int)

@@ -23,6 +23,7 @@ import numpy as np
 from bridges.moving_contact import allocation_warning_off
 from bridges.base.errors import SolverError
 from bridges.ffrf import SOLVER_FAILURES
+from bridges.integration import SensorHistories, dynamic_settings
 from bridges.interrupt import Interrupted, SignalStop
 
 from .assembly import Model
@@ -35,25 +36,20 @@ __all__ = ["Derailment", "RawHistories", "contact_resolution", "exudyn_settings"
 
 
 def exudyn_settings(settings: SolverSettings, end_time: float) -> exu.SimulationSettings:
-    """Exudyn settings of ``settings`` for a run to ``end_time`` [s]."""
-    s = exu.SimulationSettings()
-    n = max(1, int(round(end_time / settings.step)))
-    s.timeIntegration.numberOfSteps = n
-    s.timeIntegration.endTime = n * settings.step
-    s.timeIntegration.generalizedAlpha.spectralRadius = settings.spectral_radius
-    s.timeIntegration.newton.useModifiedNewton = True
-    s.timeIntegration.newton.relativeTolerance = settings.relative_tolerance
-    s.timeIntegration.newton.absoluteTolerance = 1e-2
-    s.timeIntegration.verboseMode = 0
-    # a step whose Newton iterations fail is retried with smaller steps (violent contact events,
-    # e.g. wheels thrown about by an earthquake); the output stays on the fixed grid
-    s.timeIntegration.adaptiveStep = True
-    s.timeIntegration.minimumStepSize = settings.step / 64
-    s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
-    s.solution.file.write = False
-    s.solution.sensors.writePeriod = max(settings.step, 1.0 / settings.output_rate)
-    s.show.computationTime = False
-    return s
+    """Exudyn settings of ``settings`` for a run to ``end_time`` [s] (:func:`bridges.integration.dynamic_settings`):
+    modified Newton, sparse solver; a step whose Newton iterations fail is retried with smaller steps
+    down to 1/64 of the step (violent contact events, e.g. wheels thrown about by an earthquake),
+    the output staying on the fixed grid."""
+    return dynamic_settings(settings.step, end_time, spectral_radius=settings.spectral_radius,
+                            relative_tolerance=settings.relative_tolerance, absolute_tolerance=NEWTON_ABSOLUTE,
+                            write_period=max(settings.step, 1.0 / settings.output_rate),
+                            minimum_step=settings.step / MINIMUM_STEP_DIVISOR)
+
+
+#: Newton absolute tolerance of train runs (residuals in N: far below any wheel load)
+NEWTON_ABSOLUTE = 1e-2
+#: the adaptive step goes down to step / this
+MINIMUM_STEP_DIVISOR = 64
 
 
 #: wall time between two flushes ≥ this × the last flush's own cost (flushing ≤ ~3 % of a run: on the
@@ -83,25 +79,10 @@ def _sensors(model: Model) -> dict:
 def _collect(model: Model, sensors: dict) -> RawHistories:
     """The histories so far: the time grid of the first bridge (or feature) sensor, every
     feature's histories on it."""
-    mbs = model.mbs
-
-    def data(k):
-        d = np.asarray(mbs.GetSensorStoredData(k))
-        return d.reshape(-1, d.shape[-1]) if d.size else np.zeros((0, 2))
-
     # time grid from the first bridge/contact sensor; rows written twice at t = 0 are dropped
     ref = sensors.get("q", sensors["first"])
-    t = np.unique(data(ref)[:, 0]) if ref is not None else np.zeros(0)
-
-    def rows(k):
-        d = data(k)
-        _, kk = np.unique(d[:, 0], return_index=True)
-        d = d[kk]
-        n = min(len(d), len(t))
-        out = np.full((len(t), d.shape[1] - 1), np.nan)
-        out[:n] = d[:n, 1:]
-        return out
-
+    rows = SensorHistories(model.mbs, ref) if ref is not None else None
+    t = rows.t if rows is not None else np.zeros(0)
     q = rows(sensors["q"]) if "q" in sensors else None
     qdd = rows(sensors["qdd"]) if "qdd" in sensors else None
     empty = np.zeros((len(t), 0))
