@@ -1,10 +1,9 @@
 """Moving contact points and moving forces along a rail line of the FFRF bridge.
 
-A :class:`MovingRailPoint` travels on the flexible bridge or on the rigid approach track before and
-after it: on the bridge a MarkerSuperElementPosition whose three mesh nodes and quadratic Lagrange
-weights follow the position s each step (exact along Hex20 edges; on the beam spine the quadratic
-through exact mode values 0.5 m apart at 1 m elements, see :func:`Line.locate`); off the bridge a
-ground marker at (s, y, z). A :class:`MovingRailForce` applies a force with the element's own
+A :class:`MovingRailPoint` is a contact's point on the deck: a MarkerSuperElementPosition whose
+three mesh nodes and quadratic Lagrange weights follow the position s each step (exact along Hex20
+edges; on the beam spine the quadratic through exact mode values 0.5 m apart at 1 m elements, see
+:func:`Line.locate`); off the bridge the contact uses its own approach marker. A :class:`MovingRailForce` applies a force with the element's own
 interpolation (:meth:`Line.locate_exact`, cubic on the beam spine) split over markers of at most
 two nodes, so its modal force is the fast path's exactly (:func:`bridges.moving_loads.point_modal_forces`);
 :func:`place_forces` places all forces of one rail line at once, releasing those off the line.
@@ -51,9 +50,10 @@ def allocation_warning_off() -> Iterator[None]:
 
 
 class MovingRailPoint:
-    """One moving point on rail line ``line`` of ``body``: ``bridge_marker`` (FFRF) and
-    ``ground_marker`` (approach track). :meth:`update` moves both to s [m] and returns whether s
-    is on the bridge."""
+    """One moving point on rail line ``line`` of ``body``: a MarkerSuperElementPosition
+    ``bridge_marker`` whose three mesh nodes and quadratic weights (:meth:`Line.locate`) follow the
+    point; :meth:`place` moves it (a caller locates many points at once with
+    :meth:`Line.locate`). Off the bridge the point is the caller's (its own approach marker)."""
 
     def __init__(self, mbs: exu.MainSystem, body: BridgeBody, line: Line, s0: float = -1.0) -> None:
         self.mbs = mbs
@@ -65,28 +65,17 @@ class MovingRailPoint:
         self.bridge_marker = mbs.AddMarker(eii.MarkerSuperElementPosition(
             bodyNumber=body.object, meshNodeNumbers=self.nodes, weightingFactors=self.weights,
             visualization=eii.VMarkerSuperElementPosition(show=False)))
-        self.ground_marker = mbs.AddMarker(eii.MarkerBodyPosition(
-            bodyNumber=body.ground, localPosition=[float(s0), line.y, line.z]))
         self.on_bridge = bool(on[0])
         self.s = float(s0)
 
-    def update(self, s: float) -> bool:
-        """Move to position s [m]; returns True when the point is on the bridge."""
-        line = self.line
-        on = line.start <= s <= line.end
-        if on:
-            k, xi = line.segment_at(s)
-            nodes = [int(i) for i in line.segments[k]]
-            if nodes != self.nodes:
-                self.nodes = nodes
-                self.mbs.SetMarkerParameter(self.bridge_marker, "meshNodeNumbers", nodes)
-            self.weights = [float(v) for v in lagrange3(xi)]
-            self.mbs.SetMarkerParameter(self.bridge_marker, "weightingFactors", self.weights)
-        else:
-            self.mbs.SetMarkerParameter(self.ground_marker, "localPosition", [float(s), line.y, line.z])
-        self.on_bridge = on
-        self.s = float(s)
-        return on
+    def place(self, nodes: list[int], weights: list[float], s: float) -> None:
+        """Put the marker at segment ``nodes`` with ``weights`` (position s [m] on the bridge);
+        the node list is sent to Exudyn only when the segment changes."""
+        if nodes != self.nodes:
+            self.nodes = nodes
+            self.mbs.SetMarkerParameter(self.bridge_marker, "meshNodeNumbers", nodes)
+        self.mbs.SetMarkerParameter(self.bridge_marker, "weightingFactors", weights)
+        self.weights, self.on_bridge, self.s = weights, True, float(s)
 
 
 class MovingRailForce:

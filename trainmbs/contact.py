@@ -221,12 +221,7 @@ class RailContact:
         (up positive), ry [m] its lateral one (left positive), followed by the lateral guidance."""
         mbs = self.mbs
         if on:
-            point = self.point
-            if nodes != point.nodes:
-                point.nodes = nodes
-                mbs.SetMarkerParameter(point.bridge_marker, "meshNodeNumbers", nodes)
-            mbs.SetMarkerParameter(point.bridge_marker, "weightingFactors", weights)
-            point.weights, point.on_bridge, point.s = weights, True, s
+            self.point.place(nodes, weights, s)
         if on != self.on_bridge:
             mbs.SetObjectParameter(self.bridge_connector, "activeConnector", on)
             mbs.SetObjectParameter(self.ground_connector, "activeConnector", not on)
