@@ -30,6 +30,7 @@ from .contact_models import model_class
 from .contact_models.base import WheelRailModel
 from .feature import Feature
 from .moving_forces import LoadInfo, MovingForces
+from .outputs import outputs_of
 from .rail_contacts import ContactInfo, Irregularity, RailContacts
 from .solver_settings import SolverSettings
 from .track_geometry import TrackGeometry
@@ -163,7 +164,7 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
             model.moving_forces.add_car(car, model.geometry(train.track), ti, ci)
         model.cars.append(cars)
     model.features = [model.rail_contacts, *model.models, model.moving_forces,
-                      CarBodies([car for cars in model.cars for car in cars])]
+                      CarBodies([car for cars in model.cars for car in cars]), *outputs_of(model)]
 
     def pre_step(mbs: exu.MainSystem, t: float) -> bool:
         try:

@@ -24,7 +24,8 @@ class RawHistories:
     m), downward forces ``load_P`` [N], ``load_tracks`` and ``load_rails``;
     ``flange_clearance`` [m] of the wheel–rail model (None: no lateral wheel model). ``extra``
     holds model histories with their own time axis first (``wheelset_lateral`` [m], nt × n_ws,
-    relative to the actual rails) and the ``derailment`` record."""
+    relative to the actual rails) and the ``derailment`` record; ``outputs`` the registered outputs'
+    histories (``trainmbs.outputs``: name → OutputHistory)."""
 
     t: np.ndarray
     q: np.ndarray | None
@@ -50,6 +51,7 @@ class RawHistories:
     load_P: np.ndarray = field(default_factory=lambda: np.zeros(0))
     load_tracks: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
     load_rails: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    outputs: dict = field(default_factory=dict)
 
     def truncated(self, n: int) -> "RawHistories":
         """The first ``n`` output times."""
@@ -58,4 +60,4 @@ class RawHistories:
                  for k, v in self.extra.items()}
         return replace(self, t=self.t[:n], q=cut(self.q), qdd=cut(self.qdd), Q=self.Q[:n], gap=self.gap[:n],
                        s=self.s[:n], car_acc=self.car_acc[:n], Y=cut(self.Y), load_s=cut(self.load_s),
-                       extra=extra)
+                       extra=extra, outputs={k: v.truncated(n) for k, v in self.outputs.items()})

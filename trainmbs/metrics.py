@@ -197,12 +197,27 @@ def analyse(raw: RawHistories, basis: ModalBasis | None) -> tuple[dict[str, Any]
                                {"units": "Hz", "long_name": "natural frequency (NaN: Craig–Bampton constraint mode)"})
         data["modal_coordinates"] = (("time", "mode"), raw.q, {"units": "m·√kg", "long_name": "bridge modal coordinates"})
         summary["deck"] = _deck_summary(basis, names, dyn, crawl, acc)
+    _add_outputs(raw, data, coords, summary)
     ds = xr.Dataset({k: (v[0], v[1], v[2]) for k, v in data.items()}, coords=coords)
     ds["time"].attrs["units"] = "s"
     for v in ds.data_vars.values():             # h5netcdf: gzip level 4 (≈ 3× smaller histories)
         v.encoding.update(zlib=True, complevel=4)
     ds.attrs["description"] = "trainmbs train run time series; SI units, x along the track, z up"
     return summary, ds
+
+
+def _add_outputs(raw: RawHistories, data: dict[str, Any], coords: dict[str, Any], summary: dict[str, Any]) -> None:
+    """The registered outputs' histories (under their names) and summaries (``outputs.<name>``)."""
+    from .outputs import output_class
+    blocks = {}
+    for name, h in raw.outputs.items():
+        data[name] = (h.dims, h.values, {"units": h.units, "long_name": h.long_name})
+        coords.update(h.coords)
+        block = output_class(name).summary(h)
+        if block is not None:
+            blocks[name] = block
+    if blocks:
+        summary["outputs"] = blocks
 
 
 def response_frame(ds: xr.Dataset) -> pd.DataFrame:
