@@ -128,7 +128,8 @@ class CompiledLaws:
 def add_guidance(mbs: exu.MainSystem, ground_marker: int, marker: int, s0: float, kx: float, cx: float,
                  guidance=None) -> int:
     """Longitudinal guidance of ``marker`` to the track coordinate s0 + travel(t) (compiled
-    ``guidance`` from :meth:`CompiledLaws.guidance`; without it a fixed position s0)."""
+    ``guidance`` from :meth:`CompiledLaws.guidance`; without it a fixed position s0), along the
+    connector's x axis: the tangent of today's straight tracks (``trainmbs.track_geometry``)."""
     return mbs.AddObject(eii.ObjectConnectorCartesianSpringDamper(
         markerNumbers=[ground_marker, marker], stiffness=[kx, 0.0, 0.0], damping=[cx, 0.0, 0.0],
         offset=[float(s0), 0.0, 0.0], springForceUserFunction=guidance if guidance is not None else 0,

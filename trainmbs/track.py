@@ -1,8 +1,9 @@
 """Track irregularities of a run: one seeded two-rail profile per track, covering every position
 any wheel reaches (approaches and bridge alike), as the contact hook r(s), r′(s).
 
-The irregular section of a track starts at the front axle of the trains running towards +x and ends
-at the front axle of those running towards −x, with the scenario's cosine ramp at each end, so every
+Positions are track coordinates s [m] (``trainmbs.track_geometry``; x on today's straight tracks). The
+irregular section of a track starts at the front axle of the trains running towards +s and ends at
+the front axle of those running towards −s, with the scenario's cosine ramp at each end, so every
 train starts (from static equilibrium) on ideal track and runs into the irregularity gradually.
 Track i uses the scenario's seed + 1000·i, so parallel tracks are independent realisations.
 """
@@ -23,7 +24,7 @@ MARGIN = 5.0
 
 
 def covered_range(trains: list[Train], end_time: float) -> tuple[float, float]:
-    """[x_min, x_max] [m] swept by every axle of every train during [0, end_time] s."""
+    """[s_min, s_max] [m] of the track coordinate swept by every axle of every train during [0, end_time] s."""
     lo, hi = np.inf, -np.inf
     for tr in trains:
         a = tr.axle_positions()
@@ -34,8 +35,8 @@ def covered_range(trains: list[Train], end_time: float) -> tuple[float, float]:
 
 
 def irregular_section(trains: list[Train], track: int, end_time: float) -> tuple[float, float, bool, bool]:
-    """[x_a, x_b] [m] of the irregular section of ``track`` and whether it is ramped in at x_a (a
-    train starts there towards +x) and ramped out at x_b (a train starts there towards −x)."""
+    """[s_a, s_b] [m] of the irregular section of ``track`` and whether it is ramped in at s_a (a
+    train starts there towards +s) and ramped out at s_b (a train starts there towards −s)."""
     lo, hi = covered_range(trains, end_time)
     fwd = [tr.axle_positions().max() for tr in trains if tr.track == track and tr.direction > 0]
     back = [tr.axle_positions().min() for tr in trains if tr.track == track and tr.direction < 0]
