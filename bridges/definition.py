@@ -386,6 +386,23 @@ class BridgeDefinition:
         return tuple(out)
 
 
+def elastic_support_components(defn: BridgeDefinition) -> list[tuple[int, str]]:
+    """(bearing index, stiffness field) of every translation a bearing ties to the ground through a
+    spring rather than a rigid constraint. A Craig–Bampton interface holds only the rigid ones, so
+    these cannot follow their own support's ground motion (the spring's ground end moves with the
+    frame): multi-support input rejects them. In the solid model the vertical constraint is rigid
+    only when the torsion is rigid too (otherwise both act as one spring pair on the soffit line)."""
+    out = []
+    for i, b in enumerate(defn.bearing_list()):
+        kx, ky, kz, kt = b.stiffness()
+        for name, k in (("kx", kx), ("ky", ky), ("kz", kz)):
+            if 0.0 < k < math.inf:
+                out.append((i, name))
+        if defn.model == "solid" and math.isinf(kz) and not math.isinf(kt):
+            out.append((i, "k_torsion"))
+    return out
+
+
 def bridge_from_mapping(data: dict[str, Any], path: str = "bridge") -> BridgeDefinition:
     """Build a :class:`BridgeDefinition` from a TOML table, naming the field of any error."""
     return from_mapping(BridgeDefinition, data, path)

@@ -26,7 +26,8 @@ from bridges import modal_basis
 from bridges.modal_basis import ModalBasis
 from bridges.modal_solver import solve_modal
 from bridges.moving_loads import MovingLoadCase
-from bridges.seismic import GroundDrive, drive_supports
+from bridges.ground_drive import GroundDrive
+from bridges.seismic import drive_supports
 from trainmbs.scenario import scenario_from_mapping
 
 FAMILIES = ("beam", "solid", "imported")

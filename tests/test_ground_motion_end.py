@@ -14,7 +14,7 @@ from test_seismic_bridge import BRIDGE, exudyn_seismic
 
 from bridges.beam_model import build_beam_basis
 from bridges.ground_motion import GroundMotion, synthetic
-from bridges.seismic import GroundDrive
+from bridges.ground_drive import GroundDrive
 from trainmbs.scenario import scenario_from_mapping
 
 STRONG = dict(seed=2, t1=0.3, t2=1.5, c=1.0, components=(0.0, 1.0, 0.5))   # strong motion 0.3 … ~2 s

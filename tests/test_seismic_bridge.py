@@ -12,7 +12,8 @@ from bridges.exudyn_solver import simulation_settings
 from bridges.ffrf import add_bridge
 from bridges.ground_motion import (G, GroundMotion, clough_penzien_psd, from_at2, from_csv, jennings_housner,
                                    psd_one_sided, read_at2, synthetic)
-from bridges.seismic import GroundDrive, drive_frame, modal_seismic_response
+from bridges.ground_drive import GroundDrive
+from bridges.seismic import drive_frame, modal_seismic_response
 
 WEST2 = """PEER NGA STRONG MOTION DATABASE RECORD
 Test event, 01/01/2000, Test station, 090

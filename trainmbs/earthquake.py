@@ -20,7 +20,7 @@ import numpy as np
 from bridges.base.errors import DefinitionError
 from bridges.ground_motion import GroundMotion, from_at2, from_csv, from_fema_p695, synthetic
 from bridges.base.schema import check, check_choice, spec
-from bridges.seismic import GroundDrive
+from bridges.ground_drive import GroundDrive
 
 from .consist import Train
 

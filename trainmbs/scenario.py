@@ -17,8 +17,7 @@ from typing import Literal
 
 import numpy as np
 
-from bridges.build import elastic_support_components
-from bridges.definition import BridgeDefinition
+from bridges.definition import BridgeDefinition, elastic_support_components
 from bridges.base.errors import DefinitionError
 from bridges.load_trains import LoadTrain, load_train
 from bridges.base.schema import check, check_choice, from_mapping, load_toml, spec
