@@ -14,9 +14,11 @@ from pathlib import Path
 from typing import Any, Literal
 
 from .base.errors import DefinitionError
-from .base.schema import check, check_choice, from_mapping, load_toml, spec
+from .base.schema import check, from_mapping, load_toml, spec
 
 BearingKind = Literal["pinned", "roller", "elastic"]
+DeckType = Literal["steel_composite", "prestressed_concrete", "reinforced_concrete", "filler_beam"]
+"""Deck types of EN 1991-2 Table 6.6 (damping kind "en1991"; see :func:`bridges.en1991.damping_ratio`)."""
 
 MAX_BEAM_ELEMENTS = 20000
 """Largest beam mesh (elements along the bridge) accepted: 20 km at 1 m elements, 6·10⁴ DOFs."""
@@ -72,7 +74,6 @@ class Section:
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("shape", self.shape, ("box", "rectangle", "general"))
         if self.shape == "box":
             if 2 * self.web_thickness >= self.width:
                 raise DefinitionError("web_thickness", f"{self.web_thickness} m leaves no cell",
@@ -172,7 +173,6 @@ class Bearing:
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("kind", self.kind, ("pinned", "roller", "elastic"))
 
     def stiffness(self) -> tuple[float, float, float, float]:
         """(kx, ky, kz, k_torsion) [N/m, N/m, N/m, N·m/rad]; inf means a rigid constraint."""
@@ -207,16 +207,13 @@ class Damping:
     """
 
     kind: Literal["en1991", "modal", "rayleigh"] = "en1991"
-    deck_type: str = "prestressed_concrete"
+    deck_type: DeckType = "prestressed_concrete"
     ratio: float = spec(0.01, unit="-", ge=0, lt=1)
     additional: bool = False
     rayleigh_frequencies: tuple[float, float] = spec((5.0, 30.0), unit="Hz", gt=0, le=1000)  # as cut-off
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("kind", self.kind, ("en1991", "modal", "rayleigh"))
-        check_choice("deck_type", self.deck_type, ("steel_composite", "prestressed_concrete",
-                                                   "reinforced_concrete", "filler_beam"))
         if self.rayleigh_frequencies[0] >= self.rayleigh_frequencies[1]:
             raise DefinitionError("rayleigh_frequencies", "must be two increasing frequencies",
                                   "f_a < f_b in Hz")
@@ -235,7 +232,6 @@ class ModeSelection:
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("method", self.method, ("fixed", "craig_bampton"))
         if self.count is not None and self.cutoff_frequency is not None:
             raise DefinitionError("count", "give either count or cutoff_frequency, not both")
 
@@ -284,8 +280,6 @@ class BridgeDefinition:
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("continuity", self.continuity, ("simply_supported", "continuous"))
-        check_choice("model", self.model, ("beam", "solid"))
         if not self.tracks:
             raise DefinitionError("tracks", "at least one track is needed", "one or more [[tracks]]")
         n_bear = self.n_bearings

@@ -31,11 +31,10 @@ import numpy as np
 from bridges.base.errors import DefinitionError
 from bridges.base.schema import check, check_choice, from_mapping, spec
 
-from .defects import DIRECTIONS, RAIL_CHOICES, CosineDip, Sinusoid, Step
+from .defects import CosineDip, Direction, Rail, Sinusoid, Step
 from .profiles import TrackIrregularity, default_bins, ifft_profile, spectral_representation
-from .spectra import COMPONENTS, SPECTRA, Spectrum, available_components, spectrum, table
+from .spectra import COMPONENTS, LEVELS, Spectrum, SpectrumName, available_components, spectrum, table
 
-LEVELS = {"german": ("low", "high"), "sncf": ("good", "poor")}
 MAX_BINS = 1 << 17
 """Most cosine-sum bins (8 × the largest default, profiles.default_bins)."""
 MAX_POINTS = 4_000_000
@@ -64,17 +63,14 @@ class DefectConfig:
     height: float | None = spec(None, unit="m", ge=-0.1, le=0.1)
     position: float | None = spec(None, unit="m", ge=-1e5, le=1e5)
     smoothing: float = spec(0.05, unit="m", gt=0, le=1000)
-    direction: Literal["vertical", "lateral"] = "vertical"
-    rail: Literal["both", "left", "right"] = "both"
+    direction: Direction = "vertical"
+    rail: Rail = "both"
 
     _NEEDS = {"sinusoid": ("amplitude", "wavelength"), "cosine_dip": ("depth", "length", "position"),
               "step": ("height", "position")}
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("kind", self.kind, tuple(self._NEEDS))
-        check_choice("direction", self.direction, DIRECTIONS)
-        check_choice("rail", self.rail, RAIL_CHOICES)
         for name in self._NEEDS[self.kind]:
             if getattr(self, name) is None:
                 raise DefinitionError(name, f"required for a {self.kind} defect",
@@ -104,7 +100,7 @@ class IrregularityConfig:
     first metres, ``dx`` grid step; ``defects`` are added to any kind."""
 
     kind: Literal["none", "spectrum", "file"] = "none"
-    spectrum: Literal["fra", "german", "chinese", "sncf", "sato", "table"] = "fra"
+    spectrum: SpectrumName = "fra"
     track_class: int = spec(6, unit="-", ge=1, le=6)
     level: str | None = None
     band: tuple[float, float] | None = spec(None, unit="m", gt=0, le=1000)   # spectra end at λ ≤ 300 m
@@ -120,9 +116,6 @@ class IrregularityConfig:
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("kind", self.kind, ("none", "spectrum", "file"))
-        check_choice("spectrum", self.spectrum, SPECTRA)
-        check_choice("method", self.method, ("cosine_sum", "ifft"))
         if self.band is not None and not self.band[0] < self.band[1]:
             raise DefinitionError("band", f"{list(self.band)} is not a wavelength band",
                                   "[lambda_min, lambda_max] with 0 < lambda_min < lambda_max, in m")

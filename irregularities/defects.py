@@ -9,15 +9,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol, Union
+from typing import Literal, Protocol, Union, get_args
 
 import numpy as np
 
 from bridges.base.errors import DefinitionError
-from bridges.base.schema import check, check_choice, spec
+from bridges.base.schema import check, spec
 
-DIRECTIONS = ("vertical", "lateral")
-RAIL_CHOICES = ("both", "left", "right")
+Direction = Literal["vertical", "lateral"]
+"""Which rail position a defect changes: vertical (z, up) or lateral (y, to the left)."""
+Rail = Literal["both", "left", "right"]
+"""Which rail a defect applies to."""
+DIRECTIONS: tuple[str, ...] = get_args(Direction)
+RAIL_CHOICES: tuple[str, ...] = get_args(Rail)
 
 
 class Defect(Protocol):
@@ -30,12 +34,11 @@ class Defect(Protocol):
 
 
 class _Checked:
-    """Validation shared by the defects: field ranges (``spec``) and the direction/rail choices."""
+    """Validation shared by the defects: field ranges (``spec``) and the direction/rail choices
+    (their ``Literal`` types)."""
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("direction", getattr(self, "direction"), DIRECTIONS)
-        check_choice("rail", getattr(self, "rail"), RAIL_CHOICES)
 
 
 @dataclass(frozen=True)
@@ -49,8 +52,8 @@ class Sinusoid(_Checked):
     start: float = spec(0.0, unit="m")
     length: float = spec(math.inf, unit="m", gt=0, inf_ok=True)
     phase: float = spec(0.0, unit="rad")
-    direction: str = "vertical"
-    rail: str = "both"
+    direction: Direction = "vertical"
+    rail: Rail = "both"
 
     def evaluate(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(r [m], r′ [m/m]) at positions s [m]."""
@@ -71,8 +74,8 @@ class CosineDip(_Checked):
     depth: float = spec(unit="m")
     length: float = spec(unit="m", gt=0)
     position: float = spec(unit="m")
-    direction: str = "vertical"
-    rail: str = "both"
+    direction: Direction = "vertical"
+    rail: Rail = "both"
 
     def evaluate(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(r [m], r′ [m/m]) at positions s [m]."""
@@ -92,8 +95,8 @@ class Step(_Checked):
     height: float = spec(unit="m")
     position: float = spec(unit="m")
     smoothing: float = spec(0.05, unit="m", gt=0)
-    direction: str = "vertical"
-    rail: str = "both"
+    direction: Direction = "vertical"
+    rail: Rail = "both"
 
     def evaluate(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(r [m], r′ [m/m]) at positions s [m]."""
@@ -123,7 +126,8 @@ def rail_contribution(defects: tuple[Defect, ...], s: np.ndarray) -> tuple[np.nd
             rows = RAIL_ROWS[(d.direction, d.rail)]
         except KeyError:
             raise DefinitionError("defect", f"unknown target {d.direction!r}/{d.rail!r}",
-                                  "direction 'vertical'|'lateral', rail 'both'|'left'|'right'") from None
+                                  f"direction {'|'.join(map(repr, DIRECTIONS))}, "
+                                  f"rail {'|'.join(map(repr, RAIL_CHOICES))}") from None
         v, p = d.evaluate(s)
         for r in rows:
             values[r] += v

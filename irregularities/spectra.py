@@ -17,17 +17,31 @@ import math
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Literal, Sequence, get_args
 
 import numpy as np
 import tomllib
 
 from bridges.base.errors import DefinitionError
-from bridges.base.schema import check_choice, read_text
+from bridges.base.schema import check, check_choice, read_text
 
-COMPONENTS = ("vertical", "alignment", "cross_level", "gauge")
+Component = Literal["vertical", "alignment", "cross_level", "gauge"]
 """Irregularity components: vertical profile, alignment (lateral), cross-level (height difference
 between the rails) and gauge (deviation of the distance between the rails)."""
+COMPONENTS: tuple[str, ...] = get_args(Component)
+SpectrumName = Literal["fra", "german", "chinese", "sncf", "sato", "table"]
+"""Spectrum families of :func:`spectrum`."""
+SPECTRA: tuple[str, ...] = get_args(SpectrumName)
+GermanLevel = Literal["low", "high"]
+"""Disturbance levels of the German high-speed spectrum (:func:`german`)."""
+SncfLevel = Literal["good", "poor"]
+"""Track qualities of the SNCF spectrum (:func:`sncf`)."""
+LEVELS: dict[str, tuple[str, ...]] = {"german": get_args(GermanLevel), "sncf": get_args(SncfLevel)}
+"""Spectrum family → its levels (first = default)."""
+_VERTICAL_ONLY = ("sncf", "sato")
+"""Families that define the vertical profile only."""
+Abscissa = Literal["wavelength", "omega"]
+"""Abscissa of a user table given as arrays: wavelength [m] or Ω [rad/m]."""
 
 UNIT = "m²/(rad/m)"
 
@@ -148,13 +162,13 @@ class Spectrum:
     """
 
     name: str
-    component: str
+    component: Component
     band: tuple[float, float]
     source: str
     law: Callable[[np.ndarray], np.ndarray]
 
     def __post_init__(self) -> None:
-        check_choice("component", self.component, COMPONENTS)
+        check(self)
         _check_band(self.band, "band")
 
     @property
@@ -208,7 +222,7 @@ def _check_band(band: Sequence[float], name: str) -> tuple[float, float]:
 
 
 # --- constructors ----------------------------------------------------------------------------------
-def fra(class_: int, component: str = "vertical") -> Spectrum:
+def fra(class_: int, component: Component = "vertical") -> Spectrum:
     """FRA track class 1..6, all four components (FRA, as in Zhai 2020; k = 0.25; Av in cm²·rad/m).
 
     Vertical/alignment S = k·A·Ωc²/[Ω²(Ω²+Ωc²)], cross-level/gauge S = 4k·Av·Ωc²/[(Ω²+Ωc²)(Ω²+Ωs²)],
@@ -230,12 +244,12 @@ def fra(class_: int, component: str = "vertical") -> Spectrum:
                     law)
 
 
-def german(level: str = "low", component: str = "vertical") -> Spectrum:
+def german(level: GermanLevel = "low", component: Component = "vertical") -> Spectrum:
     """German high-speed spectrum, ``level`` "low" or "high" disturbance (ORE B176, as in Guo et al. 2012).
 
     The cross-level angle PSD (Av/b²)·… [rad²/(rad/m)] is returned as the height difference 2b·φ,
     i.e. multiplied by (2b)² → 4·Av·… [m²/(rad/m)]; default band 1–80 m."""
-    check_choice("level", level, ("low", "high"))
+    check_choice("level", level, LEVELS["german"])
     check_choice("component", component, COMPONENTS)
     d = _data()["german"]
     p = d[level]
@@ -252,7 +266,7 @@ def german(level: str = "low", component: str = "vertical") -> Spectrum:
                     f"{d['source']}; {d['confidence']}", law)
 
 
-def chinese(component: str = "vertical") -> Spectrum:
+def chinese(component: Component = "vertical") -> Spectrum:
     """Chinese high-speed ballastless-track spectrum (TB/T 3352-2014): S(f) = A/f^n piecewise,
     f [1/m], S [mm²/(1/m)], converted to m²/(rad/m) by S(Ω) = 1e-6·S(Ω/2π)/(2π); band 2–200 m."""
     check_choice("component", component, COMPONENTS)
@@ -263,11 +277,11 @@ def chinese(component: str = "vertical") -> Spectrum:
                     f"{d['source']}; {d['confidence']}", law)
 
 
-def sncf(level: str = "good", component: str = "vertical") -> Spectrum:
+def sncf(level: SncfLevel = "good", component: Component = "vertical") -> Spectrum:
     """SNCF vertical-profile spectrum S(f) = A/(1+f/n0)³ [m²/(1/m)], ``level`` "good" or "poor"
     track (TTB-2D after Berawi; one source [S], units inferred); vertical only; band 2–40 m."""
-    check_choice("level", level, ("good", "poor"))
-    check_choice("component", component, ("vertical",))
+    check_choice("level", level, LEVELS["sncf"])
+    check_choice("component", component, available_components("sncf"))
     d = _data()["sncf"]
     law = SNCFLaw(float(d[f"A_{level}"]), float(d["n0"]))
     return Spectrum(f"SNCF {level} track", component, tuple(d["band_m"]),
@@ -277,14 +291,14 @@ def sncf(level: str = "good", component: str = "vertical") -> Spectrum:
 def sato(component: str = "vertical") -> Spectrum:
     """Sato (Japan) vertical spectrum S = A/Ω³ [m²/(rad/m)], A = 3.15e-7 (one source [S], low
     confidence in the one-/two-sided convention); vertical only; band 1–80 m (this package's choice)."""
-    check_choice("component", component, ("vertical",))
+    check_choice("component", component, available_components("sato"))
     d = _data()["sato"]
     return Spectrum("Sato", component, tuple(d["band_m"]), f"{d['source']}; {d['confidence']}",
                     PowerLaw(float(d["A"]), 3.0))
 
 
 def table(source: str | Path | tuple[Sequence[float], Sequence[float]], component: str = "vertical", *,
-          abscissa: str = "wavelength", name: str = "table", band: tuple[float, float] | None = None
+          abscissa: Abscissa = "wavelength", name: str = "table", band: tuple[float, float] | None = None
           ) -> Spectrum:
     """A user spectrum from a table, log-log interpolated and 0 outside the tabulated range.
 
@@ -297,7 +311,7 @@ def table(source: str | Path | tuple[Sequence[float], Sequence[float]], componen
         abscissa, xs, ss = _read_table_csv(Path(source))
         origin = f"user table {source}"
     else:
-        check_choice("abscissa", abscissa, ("wavelength", "omega"))
+        check_choice("abscissa", abscissa, get_args(Abscissa))
         xs, ss = (np.asarray(v, dtype=float).ravel() for v in source)
         origin = "user table"
         if xs.shape != ss.shape or xs.size < 2:
@@ -344,10 +358,7 @@ def _read_table_csv(path: Path) -> tuple[str, np.ndarray, np.ndarray]:
     return kinds[head[0]], np.array(xs), np.array(ss)
 
 
-SPECTRA = ("fra", "german", "chinese", "sncf", "sato", "table")
-
-
-def spectrum(name: str, component: str = "vertical", **kw: Any) -> Spectrum:
+def spectrum(name: SpectrumName, component: Component = "vertical", **kw: Any) -> Spectrum:
     """A spectrum by family name: ``fra`` (class_=1..6), ``german`` (level="low"|"high"),
     ``chinese``, ``sncf`` (level="good"|"poor"), ``sato``, ``table`` (source=path or arrays)."""
     check_choice("spectrum", name, SPECTRA)
@@ -367,4 +378,4 @@ def spectrum(name: str, component: str = "vertical", **kw: Any) -> Spectrum:
 def available_components(name: str) -> tuple[str, ...]:
     """Components the spectrum family ``name`` defines."""
     check_choice("spectrum", name, SPECTRA)
-    return ("vertical",) if name in ("sncf", "sato") else COMPONENTS
+    return ("vertical",) if name in _VERTICAL_ONLY else COMPONENTS

@@ -7,12 +7,14 @@ import sys
 import warnings
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Callable, Iterator
+from typing import Callable, Iterator, get_args
 
 import numpy as np
 
 from bridges.base.errors import DefinitionError, SolverError
 from bridges.base.schema import check_number, quote
+
+from .solver_settings import MovingLoadSolver
 
 EXIT_VERDICT_FAILED = 4
 """Exit code of a run, sweep or quake map that completed but whose verdict failed (0: all passed,
@@ -267,12 +269,12 @@ def parser() -> argparse.ArgumentParser:
     ml = sub.add_parser("moving-load", help="run the scenario's [moving_load] case (axle forces)")
     ml.add_argument("scenario", nargs="?", default=None)
     ml.add_argument("--out", default="out-moving-load", type=OUT)
-    ml.add_argument("--solver", choices=["exudyn", "modal"], default=None, help="override [moving_load].solver")
+    ml.add_argument("--solver", choices=get_args(MovingLoadSolver), default=None, help="override [moving_load].solver")
     ml.set_defaults(func=cmd_moving_load)
     s = sub.add_parser("sweep", help="EN 1991-2 dynamic check: trains × speeds")
     s.add_argument("scenario", nargs="?", default=None)
     s.add_argument("--out", default="out-sweep", type=OUT)
-    s.add_argument("--solver", choices=["exudyn", "modal"], default=None)
+    s.add_argument("--solver", choices=get_args(MovingLoadSolver), default=None)
     s.add_argument("--workers", type=WORKERS, default=None, help="processes (default: all cores)")
     s.set_defaults(func=cmd_sweep)
     ir = sub.add_parser("irregularity", help="generate the scenario's irregularity profiles and PSD check")

@@ -16,9 +16,12 @@ from typing import Literal
 import numpy as np
 
 from bridges.base.errors import DefinitionError
-from bridges.base.schema import check, check_choice, load_toml, spec
+from bridges.base.schema import check, load_toml, spec
 
 from .vehicle_types import VehicleType, load_vehicle
+
+ProfileKind = Literal["constant", "accelerate", "brake"]
+"""Speed-profile laws (Yang–Yau–Wu §8.8.5)."""
 
 
 @dataclass(frozen=True)
@@ -27,14 +30,13 @@ class SpeedProfile:
     ``start_time`` [s] until ``target_speed`` [m/s] (brake: 0 unless given)."""
 
     speed: float = spec(83.333, unit="m/s", ge=0, le=300)              # 1080 km/h
-    kind: Literal["constant", "accelerate", "brake"] = "constant"
+    kind: ProfileKind = "constant"
     rate: float = spec(0.0, unit="m/s²", ge=0, le=20)
     start_time: float = spec(0.0, unit="s", ge=0, le=3600)
     target_speed: float | None = spec(None, unit="m/s", ge=0, le=300)
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("kind", self.kind, ("constant", "accelerate", "brake"))
         if self.kind != "constant" and not self.rate > 0:
             raise DefinitionError("rate", f"a '{self.kind}' profile needs a rate", "> 0 m/s²")
 
@@ -148,4 +150,4 @@ def make_train(name: str, car_names: tuple[str, ...], track: int, direction: int
     return Train(name, cars, track, direction, start_position, profile, articulated)
 
 
-__all__ = ["SpeedProfile", "Train", "available_consists", "consist_cars", "make_train"]
+__all__ = ["ProfileKind", "SpeedProfile", "Train", "available_consists", "consist_cars", "make_train"]

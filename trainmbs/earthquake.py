@@ -19,7 +19,7 @@ import numpy as np
 
 from bridges.base.errors import DefinitionError
 from bridges.ground_motion import GroundMotion, from_at2, from_csv, from_fema_p695, synthetic
-from bridges.base.schema import check, check_choice, spec
+from bridges.base.schema import check, spec
 from bridges.ground_drive import GroundDrive
 
 from .consist import Train
@@ -60,7 +60,6 @@ class EarthquakeConfig:
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("kind", self.kind, ("none", "synthetic", "at2", "csv", "fema"))
         if self.kind == "at2" and not (self.x or self.y or self.z):
             raise DefinitionError("x", "an AT2 earthquake needs at least one component file", "x, y or z = \"file.AT2\"")
         if self.kind == "csv" and not self.file:

@@ -20,13 +20,13 @@ import numpy as np
 from bridges.definition import BridgeDefinition, elastic_support_components
 from bridges.base.errors import DefinitionError
 from bridges.load_trains import LoadTrain, load_train
-from bridges.base.schema import check, check_choice, from_mapping, load_toml, spec
+from bridges.base.schema import check, from_mapping, load_toml, spec
 
 from irregularities.config import IrregularityConfig
 
-from .consist import SpeedProfile, Train, consist_cars
+from .consist import ProfileKind, SpeedProfile, Train, consist_cars
 from .earthquake import EarthquakeConfig
-from .solver_settings import SolverSettings
+from .solver_settings import MovingLoadSolver, SolverSettings
 from .vehicle_types import load_vehicle
 
 HSLM_A = tuple(f"HSLM-A{k}" for k in range(1, 11))
@@ -49,14 +49,13 @@ class MovingLoadRun:
 
     train: str = "ICE3"
     speed_kmh: float = spec(300.0, unit="km/h", gt=0, le=1000)
-    solver: Literal["exudyn", "modal"] = "exudyn"
+    solver: MovingLoadSolver = "exudyn"
     track: int = spec(0, ge=0, le=MAX_TRACKS)
     dt: float = spec(0.0, unit="s", ge=0, le=0.01)
     tail: float = spec(1.0, unit="s", ge=0, le=MAX_TAIL)
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("solver", self.solver, ("exudyn", "modal"))
 
 
 @dataclass(frozen=True)
@@ -71,7 +70,7 @@ class SweepRun:
     design_speed_kmh: float = spec(350.0, unit="km/h", gt=0, le=1000)
     speed_step_kmh: float = spec(5.0, unit="km/h", gt=0, le=1000)
     track_type: Literal["ballasted", "direct_fastening"] = "ballasted"
-    solver: Literal["exudyn", "modal"] = "modal"
+    solver: MovingLoadSolver = "modal"
     track: int = spec(0, ge=0, le=MAX_TRACKS)
     dt: float = spec(0.0, unit="s", ge=0, le=0.01)
     tail: float = spec(1.0, unit="s", ge=0, le=MAX_TAIL)
@@ -79,8 +78,6 @@ class SweepRun:
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("track_type", self.track_type, ("ballasted", "direct_fastening"))
-        check_choice("solver", self.solver, ("exudyn", "modal"))
         if not self.trains:
             raise DefinitionError("trains", "no train given", "one or more train names")
         if self.max_speed_kmh < self.speed_min_kmh:
@@ -117,7 +114,7 @@ class TrainRun:
     track: int = spec(0, ge=0, le=MAX_TRACKS)
     direction: int = spec(1, ge=-1, le=1)
     speed_kmh: float = spec(300.0, unit="km/h", ge=0, le=1000)
-    profile: Literal["constant", "accelerate", "brake"] = "constant"
+    profile: ProfileKind = "constant"
     rate: float = spec(0.0, unit="m/s²", ge=0, le=20)
     profile_start: float = spec(0.0, unit="s", ge=0, le=MAX_DURATION)
     target_speed_kmh: float | None = spec(None, unit="km/h", ge=0, le=1000)
@@ -127,7 +124,6 @@ class TrainRun:
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("profile", self.profile, ("constant", "accelerate", "brake"))
         if self.direction not in (1, -1):
             raise DefinitionError("direction", f"{self.direction!r}", "1 (towards +x) or -1 (towards -x)")
         if bool(self.consist) == bool(self.cars):
@@ -153,9 +149,6 @@ class RunSettings:
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("tread", self.tread, ("worn", "conical"))
-        check_choice("spin", self.spin, ("kinematic", "dynamic"))
-        check_choice("lateral", self.lateral, ("guidance", "creep", "profile"))
 
 
 @dataclass(frozen=True)
@@ -176,7 +169,6 @@ class Output:
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("format", self.format, ("parquet", "csv"))
 
 
 @dataclass(frozen=True)

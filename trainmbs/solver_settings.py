@@ -3,8 +3,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 from bridges.base.schema import check, spec
+
+MovingLoadSolver = Literal["exudyn", "modal"]
+"""Solvers of moving-load runs and sweeps: the Exudyn FFRF body with moving contact points, or the
+modal fast path (here so that the command line offers the same choices without loading a scenario)."""
 
 
 @dataclass(frozen=True)

@@ -92,17 +92,58 @@ def _check_value(name: str, value: Any, meta: typing.Mapping[str, Any]) -> None:
 
 
 def check(obj: Any) -> None:
-    """Check every :func:`spec` field of a dataclass instance: finite numbers in their range."""
+    """Check every field of a dataclass instance: :func:`spec` fields are finite numbers in their
+    range, then every field typed ``Literal[...]`` (or ``Literal | None``, ``tuple[Literal, ...]``)
+    holds one of its Literal's values — the type is the one statement of the choices."""
     for f in dataclasses.fields(obj):
         if "unit" not in f.metadata:          # not a spec field
             continue
         value = getattr(obj, f.name)
         if value is not None:
             _check_value(f.name, value, f.metadata)
+    for name, choices, optional, many in _literal_fields(type(obj)):
+        value = getattr(obj, name)
+        if value is None and optional:
+            continue
+        if many and isinstance(value, (tuple, list)):
+            for i, v in enumerate(value):
+                check_choice(f"{name}[{i}]", v, choices)
+        else:
+            check_choice(name, value, choices)
+
+
+def _literal_choices(tp: Any) -> tuple[tuple[Any, ...], bool, bool] | None:
+    """(choices, None allowed, a tuple of choices) of a ``Literal``, ``Literal | None`` or
+    ``tuple[Literal, ...]`` type; None for any other type."""
+    origin = get_origin(tp)
+    if origin is Literal:
+        return get_args(tp), False, False
+    if origin in (typing.Union, types.UnionType):
+        args = [a for a in get_args(tp) if a is not type(None)]
+        inner = _literal_choices(args[0]) if len(args) == 1 else None
+        return None if inner is None else (inner[0], True, inner[2])
+    if origin is tuple:
+        args = get_args(tp)
+        if len(args) == 2 and args[1] is Ellipsis and get_origin(args[0]) is Literal:
+            return get_args(args[0]), False, True
+    return None
+
+
+@functools.lru_cache(maxsize=None)
+def _literal_fields(cls: type) -> tuple[tuple[str, tuple[Any, ...], bool, bool], ...]:
+    """(name, choices, None allowed, tuple of choices) of every Literal-typed field of ``cls``."""
+    hints = _hints(cls)
+    out = []
+    for f in dataclasses.fields(cls):
+        found = _literal_choices(hints.get(f.name))
+        if found is not None:
+            out.append((f.name, *found))
+    return tuple(out)
 
 
 def check_choice(name: str, value: str, choices: typing.Iterable[str]) -> None:
-    """Raise unless ``value`` is one of ``choices``."""
+    """Raise unless ``value`` is one of ``choices`` (for choices that are not a dataclass field's
+    ``Literal`` type — those :func:`check` validates; give a Literal alias's ``get_args``)."""
     choices = tuple(choices)
     if value not in choices:
         raise DefinitionError(name, f"unknown value {value!r}", ", ".join(repr(c) for c in choices))
@@ -131,9 +172,7 @@ def _convert(tp: Any, value: Any, path: str) -> Any:
                 errors.append(exc)
         raise errors[0]
     if origin is Literal:
-        if value not in get_args(tp):
-            raise DefinitionError(path, f"unknown value {value!r}",
-                                  ", ".join(repr(a) for a in get_args(tp)))
+        check_choice(path, value, get_args(tp))
         return value
     if origin is tuple:
         args = get_args(tp)
