@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
-from typing import Literal
+from typing import Any, Callable, Literal
 
 import numpy as np
 
@@ -41,6 +41,7 @@ class SpeedProfile:
             raise DefinitionError("rate", f"a '{self.kind}' profile needs a rate", "> 0 m/s²")
 
     def _end_speed(self) -> float:
+        """Speed [m/s] the ramp ends at (+inf: accelerating without a target)."""
         if self.kind == "brake":
             return min(self.target_speed or 0.0, self.speed)
         if self.kind == "accelerate":
@@ -49,27 +50,54 @@ class SpeedProfile:
 
     def velocity(self, t: np.ndarray | float) -> np.ndarray:
         """Speed [m/s] at times t [s]."""
-        t = np.asarray(t, float)
-        if self.kind == "constant":
-            return np.full(t.shape, self.speed)
-        sign = 1.0 if self.kind == "accelerate" else -1.0
-        v = self.speed + sign * self.rate * np.clip(t - self.start_time, 0.0, None)
-        end = self._end_speed()
-        return np.minimum(v, end) if sign > 0 else np.maximum(v, end)
+        return self.speed_law(np.asarray(t, float))
 
     def distance(self, t: np.ndarray | float) -> np.ndarray:
         """Distance travelled [m] since t = 0 (exact integral of :meth:`velocity`)."""
-        t = np.asarray(t, float)
+        return self.distance_law(np.asarray(t, float))
+
+    def speed_law(self, t: Any, ops: TravelOps | None = None) -> Any:
+        """v(t) [m/s] in the operations ``ops`` (default numpy; Exudyn symbolic:
+        :data:`trainmbs.symbolic_ops.SYMBOLIC`): v0 until ``start_time``, then v0 ± rate·(t − t0)
+        clamped at the end speed."""
+        o = ops or NUMPY_OPS
+        if self.kind == "constant":
+            return o.full(self.speed, t)
+        sign = 1.0 if self.kind == "accelerate" else -1.0
+        v = self.speed + sign * self.rate * o.max(t - self.start_time, o.const(0.0))
+        end = o.const(self._end_speed())
+        return o.min(v, end) if sign > 0 else o.max(v, end)
+
+    def distance_law(self, t: Any, ops: TravelOps | None = None) -> Any:
+        """s(t) [m] since t = 0 in the operations ``ops``: the exact integral of :meth:`speed_law`
+        — v0·min(t, t0) before and during the ramp of τ = clamp(t − t0, 0, t_ramp) [s]
+        (v0·τ ± rate·τ²/2), then the end speed times the rest (none when the ramp never ends)."""
+        o = ops or NUMPY_OPS
         if self.kind == "constant":
             return self.speed * t
         sign = 1.0 if self.kind == "accelerate" else -1.0
         end = self._end_speed()
-        t_ramp = abs(end - self.speed) / self.rate if np.isfinite(end) else np.inf
-        tau = np.clip(t - self.start_time, 0.0, t_ramp)
-        rest = np.clip(t - self.start_time - t_ramp, 0.0, None) if np.isfinite(t_ramp) else 0.0
+        t_ramp = o.const(abs(end - self.speed) / self.rate)    # inf when accelerating without target
+        tau = o.min(o.max(t - self.start_time, o.const(0.0)), t_ramp)
+        rest = o.max(t - self.start_time - t_ramp, o.const(0.0))      # 0 when the ramp never ends
         v_end = end if np.isfinite(end) else 0.0
-        return (self.speed * np.minimum(t, self.start_time) + self.speed * tau + sign * 0.5 * self.rate * tau**2
-                + v_end * rest)
+        return (self.speed * o.min(t, o.const(self.start_time)) + self.speed * tau
+                + sign * 0.5 * self.rate * (tau * tau) + v_end * rest)
+
+
+@dataclass(frozen=True)
+class TravelOps:
+    """The operations the speed-profile law is written in, so that one law serves numpy arrays
+    (:data:`NUMPY_OPS`) and Exudyn symbolic expressions of time (:mod:`trainmbs.symbolic_ops`)."""
+
+    min: Callable[[Any, Any], Any]      #: elementwise minimum
+    max: Callable[[Any, Any], Any]      #: elementwise maximum
+    const: Callable[[float], Any]       #: a constant (may be ±inf)
+    full: Callable[[float, Any], Any]   #: a constant with the shape of the time argument
+
+
+NUMPY_OPS = TravelOps(np.minimum, np.maximum, float, lambda x, t: np.full(np.shape(t), x))
+"""The law on numpy arrays of time [s]."""
 
 
 @dataclass(frozen=True)
@@ -150,4 +178,4 @@ def make_train(name: str, car_names: tuple[str, ...], track: int, direction: int
     return Train(name, cars, track, direction, start_position, profile, articulated)
 
 
-__all__ = ["ProfileKind", "SpeedProfile", "Train", "available_consists", "consist_cars", "make_train"]
+__all__ = ["NUMPY_OPS", "ProfileKind", "SpeedProfile", "TravelOps", "Train", "available_consists", "consist_cars", "make_train"]
