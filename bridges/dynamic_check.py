@@ -23,6 +23,13 @@ from .interrupt import Interrupted
 from .pool import map_jobs
 from .moving_loads import MovingLoadCase
 from .results import MovingLoadResult
+from .base.units import KMH_PER_M_S
+
+AXLE_GROUP_GAP = 5.0
+"""Axle gap [m] above which two axles belong to different groups (bogies); bogie wheelbases are
+2.5–3.5 m (EN 1991-2 HSLM d)."""
+SPACING_MATCH = 0.05
+"""Distance [m] within which two group spacings count as the same when finding the regular one."""
 
 
 def solve(basis: ModalBasis, case: MovingLoadCase, solver: str, keep_histories: bool = False) -> MovingLoadResult:
@@ -43,7 +50,7 @@ def characteristic_spacing(train: LoadTrain) -> float:
     above 5 m separate groups) and D is the most frequent distance between group starts at lag 1
     (Jacobs bogies, HSLM) or lag 2 (two bogies per coach), whichever repeats best."""
     pos = np.asarray(train.positions)
-    starts = pos[np.r_[True, np.diff(pos) > 5.0]]
+    starts = pos[np.r_[True, np.diff(pos) > AXLE_GROUP_GAP]]
     best, best_score = float(train.length) or 1.0, -1.0
     for lag in (1, 2):
         if len(starts) <= lag:
@@ -51,7 +58,7 @@ def characteristic_spacing(train: LoadTrain) -> float:
         d = np.round(starts[lag:] - starts[:-lag], 2)
         values, counts = np.unique(d, return_counts=True)
         mode = float(values[np.argmax(counts)])
-        score = float(np.mean(np.abs(d - mode) < 0.05))
+        score = float(np.mean(np.abs(d - mode) < SPACING_MATCH))
         if score > best_score + 1e-9:
             best, best_score = mode, score
     return best
@@ -102,7 +109,7 @@ class SweepResult:
     def resonance(self) -> dict[str, list[float]]:
         """First-mode resonance speeds v = f1·D/i [km/h] (i = 1, 2, 3) per train."""
         f1 = float(self.frequencies[0])
-        return {n: [float(v * 3.6) for v in en1991.resonance_speeds(f1, d)] for n, d in self.spacings.items()}
+        return {n: [float(v * KMH_PER_M_S) for v in en1991.resonance_speeds(f1, d)] for n, d in self.spacings.items()}
 
     def summary(self) -> dict:
         """JSON-ready verdict of the EN 1991-2 dynamic check."""

@@ -25,7 +25,7 @@ _ADDITIONAL_DAMPING_SPAN = 30.0  # [m] 6.4.6.3.1(3): additional damping only for
 # EN 1990 A2.4.4.2.1(4)P recommended peak deck acceleration limits [m/s^2].
 _ACCELERATION_LIMITS = {"ballasted": 3.5, "direct_fastening": 5.0}
 _MIN_CUTOFF = 30.0               # [Hz] EN 1990 A2.4.4.2.1(4)P
-_SPEED_FACTOR = 1.2              # EN 1991-2 6.4.6.2(1): speeds up to 1.2 x maximum line speed
+SPEED_FACTOR = 1.2              # EN 1991-2 6.4.6.2(1): speeds up to 1.2 x maximum line speed
 
 
 def _positive(name: str, value: float, unit: str) -> float:
@@ -118,7 +118,7 @@ def speed_range(min_speed: float, design_speed: float, step: float) -> np.ndarra
     does not land on 1.2·design_speed exactly, that speed is added as the last one.
     """
     v0 = _positive("min_speed", min_speed, "m/s")
-    v_max = _SPEED_FACTOR * _positive("design_speed", design_speed, "m/s")
+    v_max = SPEED_FACTOR * _positive("design_speed", design_speed, "m/s")
     dv = _positive("step", step, "m/s")
     if v0 > v_max:
         raise DefinitionError("min_speed", f"{v0:g} m/s is above 1.2 x design speed = {v_max:g} m/s",

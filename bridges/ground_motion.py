@@ -22,6 +22,8 @@ from .base.errors import DefinitionError
 from .base.schema import quote, read_text
 
 G = 9.80665  # m/s² per g (PEER records are in g)
+SYNTHETIC_FREQUENCIES = 2000     # [-] cosines in a synthetic record (uniform in ω up to the cut-off)
+SYNTHETIC_MAX_FREQUENCY = 50.0   # [Hz] highest frequency of a synthetic record (Nyquist if lower)
 
 
 @dataclass(frozen=True, eq=False)
@@ -285,8 +287,8 @@ def synthetic(duration: float, dt: float, pga: float, seed: int, wg: float = 15.
     if not (duration > 0 and dt > 0 and pga > 0):
         raise DefinitionError("synthetic", f"duration {duration}, dt {dt}, pga {pga}", "all > 0")
     t = np.arange(int(round(duration / dt)) + 1) * dt
-    n_w = 2000
-    w_max = min(math.pi / dt, 50.0 * 2 * math.pi)
+    n_w = SYNTHETIC_FREQUENCIES
+    w_max = min(math.pi / dt, SYNTHETIC_MAX_FREQUENCY * 2 * math.pi)
     dw = w_max / n_w
     w = (np.arange(n_w) + 0.5) * dw
     amp = np.sqrt(2.0 * 2.0 * clough_penzien_psd(w, wg, zg, wf, zf) * dw)       # one-sided G = 2S

@@ -14,6 +14,14 @@ import numpy as np
 from .base.errors import DefinitionError
 from .modal_basis import ModalBasis
 
+SAMPLES_PER_PERIOD = 40.0
+"""Default time steps per period of the highest mode [-] (enough for the exact modal integration)."""
+MAX_STEP = 1e-3
+"""Largest automatic time step [s]."""
+FMAX_WITHOUT_MODES = 30.0
+"""Highest frequency [Hz] assumed by the step rule for a basis without modes (EN 1990 A2.4.4.2.1
+default cut-off)."""
+
 
 @dataclass(frozen=True)
 class MovingLoadCase:
@@ -41,14 +49,14 @@ class MovingLoadCase:
         if self.dt < 0 or self.tail < 0:
             raise DefinitionError("dt" if self.dt < 0 else "tail", "must not be negative", ">= 0 s")
 
-    def time_step(self, basis: ModalBasis, per_period: float = 40.0) -> float:
+    def time_step(self, basis: ModalBasis, per_period: float = SAMPLES_PER_PERIOD) -> float:
         """The step [s]: ``dt`` or 1/(per_period·f_max) capped at 1 ms. The fast path integrates
         exactly (40 samples per period resolve the peaks); the trapezoidal Exudyn path asks for
         100 (its period error at 40 reached 3 % of a peak acceleration, BENCHMARKS.md §3)."""
         if self.dt > 0:
             return self.dt
-        fmax = float(np.max(basis.frequencies)) if basis.n_modes else 30.0
-        return min(1e-3, 1.0 / (per_period * fmax))
+        fmax = float(np.max(basis.frequencies)) if basis.n_modes else FMAX_WITHOUT_MODES
+        return min(MAX_STEP, 1.0 / (per_period * fmax))
 
     def duration(self, basis: ModalBasis) -> float:
         """Run length [s]: until the last axle has left the bridge, plus ``tail``."""
@@ -56,7 +64,7 @@ class MovingLoadCase:
         end = max(ln.end for ln in lines)
         return (end + max(self.positions)) / self.speed + self.tail
 
-    def times(self, basis: ModalBasis, per_period: float = 40.0) -> np.ndarray:
+    def times(self, basis: ModalBasis, per_period: float = SAMPLES_PER_PERIOD) -> np.ndarray:
         """Output times [s] starting at 0."""
         dt = self.time_step(basis, per_period)
         n = int(np.ceil(self.duration(basis) / dt)) + 1

@@ -19,6 +19,13 @@ from .definition import Damping, ModeSelection
 from .base.errors import DefinitionError
 from .modal_basis import Support
 
+DENSE_EIGEN_MAX_DOFS = 600
+"""Largest system [free DOFs] solved by the dense eigensolver (scipy.linalg.eigh); larger ones use
+sparse shift-invert Lanczos (ARPACK), which is faster there."""
+EIGEN_SHIFT = 1e-6
+"""Shift of the shift-invert solve below zero, as a fraction of the largest diag(K)/diag(M) [-]:
+small enough not to disturb the lowest modes, large enough that a (near-)singular K factorises."""
+
 
 @dataclass(frozen=True)
 class Modes:
@@ -49,12 +56,12 @@ def eigen_solve(k: sp.spmatrix, m: sp.spmatrix, n: int) -> tuple[np.ndarray, np.
     if n >= ndof:
         raise DefinitionError("modes.count", f"{n} modes requested, the mesh has {ndof} free DOFs",
                               f"<= {ndof - 1}")
-    if ndof <= 600:
+    if ndof <= DENSE_EIGEN_MAX_DOFS:
         w, v = _eig_dense(k, m, n)
     else:
         # shift slightly below zero so that a (near-)singular K still factorises
         scale = abs(k.diagonal()).max() / max(abs(m.diagonal()).max(), 1e-300)
-        w, v = _eig_sparse(k, m, n, -1e-6 * scale)
+        w, v = _eig_sparse(k, m, n, -EIGEN_SHIFT * scale)
     mm = np.einsum("in,in->n", v, m @ v)
     v = v / np.sqrt(mm)
     w = np.clip(w, 0.0, None)

@@ -78,6 +78,9 @@ from .reduction import bearing_supports, craig_bampton, modal_damping, support_f
 
 INTORDER = 5          # Gauss order for assembly (3 points per direction), see module docstring
 PENALTY = 1e4         # penalty factor for a rigid component of an otherwise elastic bearing
+MIN_LINE_GAP_WALLS = 0.25   # [-] no mesh line at the superimposed-mass edge closer than this × the thinner wall to another
+MIN_LINE_GAP_WIDTH = 0.05   # [-] the same for a solid rectangle (× section width)
+MAX_DIAPHRAGM_SPAN_FRACTION = 1 / 8   # [-] default diaphragm thickness at most this fraction of the shortest span
 _G3, _W3 = np.polynomial.legendre.leggauss(3)
 _GX, _GW = 0.5 * (1.0 + _G3), 0.5 * _W3   # 3-point Gauss on [0, 1]
 
@@ -114,14 +117,14 @@ def section_grid(defn: BridgeDefinition, h: float) -> tuple[np.ndarray, np.ndarr
         zwalls = [(zb, zb + tf), (zt - tf, zt)]
         yb = [-hw, -hw + tw, 0.0, hw - tw, hw]
         zbk = [zb, zb + tf, zt - tf, zt]
-        dmin = 0.25 * min(tw, tf)
+        dmin = MIN_LINE_GAP_WALLS * min(tw, tf)
         if 0 < ws < s.width:
             _insert(yb, ws / 2, -hw + tw, hw - tw, dmin)
             _insert(yb, -ws / 2, -hw + tw, hw - tw, dmin)
         y = _subdivide(yb, ywalls, h)
         z = _subdivide(zbk, zwalls, h)
     elif s.shape == "rectangle":
-        yb, dmin = [-hw, 0.0, hw], 0.05 * s.width
+        yb, dmin = [-hw, 0.0, hw], MIN_LINE_GAP_WIDTH * s.width
         if 0 < ws < s.width:
             _insert(yb, ws / 2, -hw, hw, dmin)
             _insert(yb, -ws / 2, -hw, hw, dmin)
@@ -654,7 +657,7 @@ def default_diaphragm(defn: BridgeDefinition) -> float:
     if s.shape != "box":
         return 0.0
     return min(2 * max(s.web_thickness, s.flange_thickness), defn.mesh.solid_element_length / 2,
-               min(defn.spans) / 8)
+               min(defn.spans) * MAX_DIAPHRAGM_SPAN_FRACTION)
 
 
 def assemble(defn: BridgeDefinition, section_element_size: float | None = None,

@@ -32,10 +32,10 @@ from bridges.base.errors import DefinitionError
 from bridges.base.schema import check, check_choice, from_mapping, spec
 
 from .defects import CosineDip, Direction, Rail, Sinusoid, Step
-from .profiles import TrackIrregularity, default_bins, ifft_profile, spectral_representation
+from .profiles import MAX_DEFAULT_BINS, TrackIrregularity, default_bins, ifft_profile, spectral_representation
 from .spectra import COMPONENTS, LEVELS, Spectrum, SpectrumName, available_components, spectrum, table
 
-MAX_BINS = 1 << 17
+MAX_BINS = 8 * MAX_DEFAULT_BINS
 """Most cosine-sum bins (8 × the largest default, profiles.default_bins)."""
 MAX_POINTS = 4_000_000
 """Most profile points of one track (1000 km at the default dx = 0.25 m)."""

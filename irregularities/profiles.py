@@ -112,13 +112,22 @@ def _band(spectrum: Spectrum, band: tuple[float, float] | None, dx: float) -> tu
     return w_lo, w_hi
 
 
+BINS_PER_LOWEST = 32.0
+"""Default linear bins: ΔΩ ≈ Ω_l / BINS_PER_LOWEST [-] (the lowest bins carry most of the variance)."""
+MIN_DEFAULT_BINS, MAX_DEFAULT_BINS = 1024, 16384
+"""Range of the default linear bin count [-]."""
+LOG_BINS = 2048
+"""Default bin count with logarithmic spacing [-]."""
+
+
 def default_bins(spectrum: Spectrum, band: tuple[float, float] | None = None, spacing: str = "linear") -> int:
-    """Default bin count: linear bins ΔΩ ≈ Ω_l/32 (so the jittered lowest bins, which carry most of the
-    variance of red spectra, sample S finely), between 1024 and 16384; log bins: 2048."""
+    """Default bin count: linear bins ΔΩ ≈ Ω_l/32 (:data:`BINS_PER_LOWEST`; so the jittered lowest
+    bins, which carry most of the variance of red spectra, sample S finely), between 1024 and 16384;
+    log bins: 2048."""
     if spacing == "log":
-        return 2048
+        return LOG_BINS
     w_lo, w_hi = spectrum.omega_band(band)
-    return int(min(16384, max(1024, math.ceil(32.0 * (w_hi - w_lo) / w_lo))))
+    return int(min(MAX_DEFAULT_BINS, max(MIN_DEFAULT_BINS, math.ceil(BINS_PER_LOWEST * (w_hi - w_lo) / w_lo))))
 
 
 def spectral_representation(spectrum: Spectrum, length: float, dx: float, seed: Seed,
@@ -165,7 +174,10 @@ def _cosine_sum(amp: np.ndarray, omega: np.ndarray, phase: np.ndarray, m: int, d
     return values, slope
 
 
-_GAUSS_T, _GAUSS_W = np.polynomial.legendre.leggauss(8)
+IFFT_MIN_WAVELENGTHS = 8.0
+"""Default IFFT period at least this many longest wavelengths λ_max [-], so that the lowest band
+frequency falls on several FFT bins."""
+_GAUSS_T, _GAUSS_W = np.polynomial.legendre.leggauss(8)   # 8-point Gauss rule of the bin integrals
 
 
 def ifft_profile(spectrum: Spectrum, length: float, dx: float, seed: Seed,
@@ -183,7 +195,7 @@ def ifft_profile(spectrum: Spectrum, length: float, dx: float, seed: Seed,
     lam_max = 2.0 * math.pi / w_lo
     if period is None:
         from scipy import fft as sfft        # loaded on use (import cost)
-        n = sfft.next_fast_len(int(math.ceil(max(length + dx, 8.0 * lam_max) / dx)), real=True)
+        n = sfft.next_fast_len(int(math.ceil(max(length + dx, IFFT_MIN_WAVELENGTHS * lam_max) / dx)), real=True)
         n += n % 2
     else:
         n = int(round(period / dx))

@@ -143,6 +143,10 @@ def cmd_irregularity(args: argparse.Namespace) -> int:
 
 MAX_GRID = 1000
 """Most values of one grid option (a 1000 × 1000 quake map is already 10⁶ runs)."""
+IRREGULARITY_LENGTH = 2000.0
+"""Default length [m] of the profiles ``trainmbs irregularity`` generates."""
+MAX_IRREGULARITY_LENGTH = 1e5
+"""Longest profile of ``trainmbs irregularity`` [m] (100 km)."""
 
 
 def _grid(text: str, field: str, lo: float, hi: float, unit: str) -> list[float]:
@@ -280,8 +284,9 @@ def parser() -> argparse.ArgumentParser:
     ir = sub.add_parser("irregularity", help="generate the scenario's irregularity profiles and PSD check")
     ir.add_argument("scenario", nargs="?", default=None)
     ir.add_argument("--out", default="out-irregularity", type=OUT)
-    ir.add_argument("--length", type=_option(_number, "--length", 0.0, 1e5, "m"), default=2000.0,
-                    help="profile length [m] (default 2000, at most 100 km)")
+    ir.add_argument("--length", type=_option(_number, "--length", 0.0, MAX_IRREGULARITY_LENGTH, "m"),
+                    default=IRREGULARITY_LENGTH,
+                    help=f"profile length [m] (default {IRREGULARITY_LENGTH:g}, at most {MAX_IRREGULARITY_LENGTH / 1e3:g} km)")
     ir.set_defaults(func=cmd_irregularity)
     q = sub.add_parser("quake-map", help="earthquake running-safety map: PGA × speed grid")
     q.add_argument("scenario", nargs="?", default=None)

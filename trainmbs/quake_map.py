@@ -15,9 +15,16 @@ import numpy as np
 import pandas as pd
 
 from bridges.base.errors import DefinitionError, SolverError
+from bridges.base.schema import field_spec
 from bridges.pool import map_jobs
 
-from .scenario import Scenario, load_scenario
+from .earthquake import EarthquakeConfig
+from .scenario import Scenario, TrainRun, load_scenario
+
+PGA_MAX = field_spec(EarthquakeConfig, "pga")["le"]
+"""Largest PGA of a map [m/s²]: as the scenario field ``earthquake.pga``."""
+SPEED_MAX_KMH = field_spec(TrainRun, "speed_kmh")["le"]
+"""Highest speed of a map [km/h]: as the scenario field ``trains.speed_kmh``."""
 
 
 def governing_criterion(status: str, safety: dict[str, Any]) -> str | None:
@@ -111,11 +118,11 @@ def quake_map(scenario: str | Path | Scenario | None, out: str | Path, pgas: lis
     if not sc.trains:
         raise DefinitionError("trains", "a quake map needs a train", "one [[trains]] table")
     for i, p in enumerate(pgas):
-        if not 0 < p <= 30:
-            raise DefinitionError(f"pga[{i}]", f"{p!r} m/s²", "0 < PGA <= 30 m/s²")
+        if not 0 < p <= PGA_MAX:
+            raise DefinitionError(f"pga[{i}]", f"{p!r} m/s²", f"0 < PGA <= {PGA_MAX:g} m/s²")
     for i, v in enumerate(speeds_kmh):
-        if not 0 <= v <= 1000:
-            raise DefinitionError(f"speeds[{i}]", f"{v!r} km/h", "0 … 1000 km/h")
+        if not 0 <= v <= SPEED_MAX_KMH:
+            raise DefinitionError(f"speeds[{i}]", f"{v!r} km/h", f"0 … {SPEED_MAX_KMH:g} km/h")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     jobs = [(sc, base, float(p), float(v), out) for p in pgas for v in speeds_kmh]

@@ -19,6 +19,8 @@ import numpy as np
 
 from bridges.definition import BridgeDefinition, elastic_support_components
 from bridges.base.errors import DefinitionError
+from bridges.base.units import KMH_PER_M_S
+from bridges.en1991 import SPEED_FACTOR
 from bridges.load_trains import LoadTrain, load_train
 from bridges.base.schema import check, from_mapping, load_toml, spec
 
@@ -38,6 +40,8 @@ MAX_TRACKS = 16
 """Highest track index (each index is also checked against the bridge's tracks)."""
 MAX_SWEEP_SPEEDS = 10000
 """Most speeds of one sweep (EN 1991-2 6.4.6 asks for steps fine enough near resonance, ~1 km/h)."""
+APPROACH_START = 5.0
+"""Default start of a train's front axle [m] before the bridge end it enters from."""
 
 
 @dataclass(frozen=True)
@@ -92,12 +96,12 @@ class SweepRun:
     @property
     def max_speed_kmh(self) -> float:
         """Highest speed of the sweep [km/h]."""
-        return self.speed_max_kmh if self.speed_max_kmh > 0 else 1.2 * self.design_speed_kmh
+        return self.speed_max_kmh if self.speed_max_kmh > 0 else SPEED_FACTOR * self.design_speed_kmh
 
     def speeds(self) -> np.ndarray:
         """Sweep speeds [m/s]."""
         n = int(np.floor((self.max_speed_kmh - self.speed_min_kmh) / self.speed_step_kmh + 1e-9))
-        return (self.speed_min_kmh + self.speed_step_kmh * np.arange(n + 1)) / 3.6
+        return (self.speed_min_kmh + self.speed_step_kmh * np.arange(n + 1)) / KMH_PER_M_S
 
 
 @dataclass(frozen=True)
@@ -234,8 +238,8 @@ class Scenario:
         for i, tr in enumerate(self.trains):
             try:
                 names = consist_cars(tr.consist) if tr.consist else tr.cars
-                v0 = tr.speed_kmh / 3.6
-                target = tr.target_speed_kmh / 3.6 if tr.target_speed_kmh is not None else None
+                v0 = tr.speed_kmh / KMH_PER_M_S
+                target = tr.target_speed_kmh / KMH_PER_M_S if tr.target_speed_kmh is not None else None
                 profile = SpeedProfile(speed=v0, kind=tr.profile, rate=tr.rate, start_time=tr.profile_start,
                                        target_speed=target)
             except DefinitionError as exc:
@@ -244,7 +248,7 @@ class Scenario:
                          for j, n in enumerate(names))
             start = tr.start_position
             if math.isnan(start):
-                start = -5.0 if tr.direction > 0 else self.bridge.length + 5.0
+                start = -APPROACH_START if tr.direction > 0 else self.bridge.length + APPROACH_START
             try:
                 out.append(Train(f"train{i}", cars, tr.track, tr.direction, float(start), profile, tr.jacobs))
             except DefinitionError as exc:

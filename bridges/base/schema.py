@@ -74,6 +74,12 @@ def _check_number(name: str, value: Any, meta: typing.Mapping[str, Any]) -> None
         raise DefinitionError(name, f"{value!r} is out of range", _range_text(meta))
 
 
+def field_spec(cls: type, name: str) -> typing.Mapping[str, Any]:
+    """The :func:`spec` metadata (unit, bounds) of field ``name`` of dataclass ``cls``, so that a
+    check outside the dataclass (a command-line grid, say) uses the same range."""
+    return next(f.metadata for f in dataclasses.fields(cls) if f.name == name)
+
+
 def check_number(name: str, value: Any, *, unit: str = "", gt: float | None = None, ge: float | None = None,
                  lt: float | None = None, le: float | None = None) -> None:
     """Raise unless ``value`` is a finite number in the given range (for values outside dataclasses,

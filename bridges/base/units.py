@@ -19,6 +19,9 @@ from typing import Any
 #: relative floor: |value| < ZERO_FLOOR · scale(unit) is written as 0.0
 ZERO_FLOOR = 1e-9
 
+KMH_PER_M_S = 3.6
+"""Speeds: 1 m/s = 3.6 km/h (scenario files give km/h, the solvers work in m/s)."""
+
 #: reference scale of each unit suffix (a typical magnitude of the quantity in a bridge/train run):
 #: a wheel load for forces, g for accelerations, a deck moment under a train, 1 of anything else
 SCALES: dict[str, float] = {"N": 1e5, "Nm": 1e7, "m_s2": 9.81, "kmh": 100.0, "m_s": 10.0}
