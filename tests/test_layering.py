@@ -44,7 +44,8 @@ def test_irregularities_use_only_the_base_layer_of_bridges():
     assert not _top(mods, "exudyn")
 
 
-@pytest.mark.parametrize("module", ["trainmbs.scenario", "trainmbs.earthquake", "trainmbs.consist"])
+@pytest.mark.parametrize("module", ["trainmbs.scenario", "trainmbs.earthquake", "trainmbs.consist",
+                                    "trainmbs.vehicle_types"])
 def test_scenario_modules_load_no_solver(module):
     mods = loaded_by(module)
     assert not _top(mods, "exudyn"), f"{module} pulls in Exudyn"
