@@ -7,12 +7,14 @@ import sys
 import warnings
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Callable, Iterator
+from typing import Callable, Iterator, get_args
 
 import numpy as np
 
 from bridges.base.errors import DefinitionError, SolverError
 from bridges.base.schema import check_number, quote
+
+from .solver_settings import MovingLoadSolver
 
 EXIT_VERDICT_FAILED = 4
 """Exit code of a run, sweep or quake map that completed but whose verdict failed (0: all passed,
@@ -141,6 +143,10 @@ def cmd_irregularity(args: argparse.Namespace) -> int:
 
 MAX_GRID = 1000
 """Most values of one grid option (a 1000 × 1000 quake map is already 10⁶ runs)."""
+IRREGULARITY_LENGTH = 2000.0
+"""Default length [m] of the profiles ``trainmbs irregularity`` generates."""
+MAX_IRREGULARITY_LENGTH = 1e5
+"""Longest profile of ``trainmbs irregularity`` [m] (100 km)."""
 
 
 def _grid(text: str, field: str, lo: float, hi: float, unit: str) -> list[float]:
@@ -267,19 +273,20 @@ def parser() -> argparse.ArgumentParser:
     ml = sub.add_parser("moving-load", help="run the scenario's [moving_load] case (axle forces)")
     ml.add_argument("scenario", nargs="?", default=None)
     ml.add_argument("--out", default="out-moving-load", type=OUT)
-    ml.add_argument("--solver", choices=["exudyn", "modal"], default=None, help="override [moving_load].solver")
+    ml.add_argument("--solver", choices=get_args(MovingLoadSolver), default=None, help="override [moving_load].solver")
     ml.set_defaults(func=cmd_moving_load)
     s = sub.add_parser("sweep", help="EN 1991-2 dynamic check: trains × speeds")
     s.add_argument("scenario", nargs="?", default=None)
     s.add_argument("--out", default="out-sweep", type=OUT)
-    s.add_argument("--solver", choices=["exudyn", "modal"], default=None)
+    s.add_argument("--solver", choices=get_args(MovingLoadSolver), default=None)
     s.add_argument("--workers", type=WORKERS, default=None, help="processes (default: all cores)")
     s.set_defaults(func=cmd_sweep)
     ir = sub.add_parser("irregularity", help="generate the scenario's irregularity profiles and PSD check")
     ir.add_argument("scenario", nargs="?", default=None)
     ir.add_argument("--out", default="out-irregularity", type=OUT)
-    ir.add_argument("--length", type=_option(_number, "--length", 0.0, 1e5, "m"), default=2000.0,
-                    help="profile length [m] (default 2000, at most 100 km)")
+    ir.add_argument("--length", type=_option(_number, "--length", 0.0, MAX_IRREGULARITY_LENGTH, "m"),
+                    default=IRREGULARITY_LENGTH,
+                    help=f"profile length [m] (default {IRREGULARITY_LENGTH:g}, at most {MAX_IRREGULARITY_LENGTH / 1e3:g} km)")
     ir.set_defaults(func=cmd_irregularity)
     q = sub.add_parser("quake-map", help="earthquake running-safety map: PGA × speed grid")
     q.add_argument("scenario", nargs="?", default=None)

@@ -17,17 +17,18 @@ from typing import Literal
 
 import numpy as np
 
-from bridges.build import elastic_support_components
-from bridges.definition import BridgeDefinition
+from bridges.definition import BridgeDefinition, elastic_support_components
 from bridges.base.errors import DefinitionError
+from bridges.base.units import KMH_PER_M_S
+from bridges.en1991 import SPEED_FACTOR
 from bridges.load_trains import LoadTrain, load_train
-from bridges.base.schema import check, check_choice, from_mapping, load_toml, spec
+from bridges.base.schema import check, from_mapping, load_toml, spec
 
 from irregularities.config import IrregularityConfig
 
-from .consist import SpeedProfile, Train, consist_cars
+from .consist import ProfileKind, SpeedProfile, Train, consist_cars
 from .earthquake import EarthquakeConfig
-from .solver_settings import SolverSettings
+from .solver_settings import MovingLoadSolver, SolverSettings
 from .vehicle_types import load_vehicle
 
 HSLM_A = tuple(f"HSLM-A{k}" for k in range(1, 11))
@@ -39,6 +40,8 @@ MAX_TRACKS = 16
 """Highest track index (each index is also checked against the bridge's tracks)."""
 MAX_SWEEP_SPEEDS = 10000
 """Most speeds of one sweep (EN 1991-2 6.4.6 asks for steps fine enough near resonance, ~1 km/h)."""
+APPROACH_START = 5.0
+"""Default start of a train's front axle [m] before the bridge end it enters from."""
 
 
 @dataclass(frozen=True)
@@ -50,14 +53,13 @@ class MovingLoadRun:
 
     train: str = "ICE3"
     speed_kmh: float = spec(300.0, unit="km/h", gt=0, le=1000)
-    solver: Literal["exudyn", "modal"] = "exudyn"
+    solver: MovingLoadSolver = "exudyn"
     track: int = spec(0, ge=0, le=MAX_TRACKS)
     dt: float = spec(0.0, unit="s", ge=0, le=0.01)
     tail: float = spec(1.0, unit="s", ge=0, le=MAX_TAIL)
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("solver", self.solver, ("exudyn", "modal"))
 
 
 @dataclass(frozen=True)
@@ -72,7 +74,7 @@ class SweepRun:
     design_speed_kmh: float = spec(350.0, unit="km/h", gt=0, le=1000)
     speed_step_kmh: float = spec(5.0, unit="km/h", gt=0, le=1000)
     track_type: Literal["ballasted", "direct_fastening"] = "ballasted"
-    solver: Literal["exudyn", "modal"] = "modal"
+    solver: MovingLoadSolver = "modal"
     track: int = spec(0, ge=0, le=MAX_TRACKS)
     dt: float = spec(0.0, unit="s", ge=0, le=0.01)
     tail: float = spec(1.0, unit="s", ge=0, le=MAX_TAIL)
@@ -80,8 +82,6 @@ class SweepRun:
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("track_type", self.track_type, ("ballasted", "direct_fastening"))
-        check_choice("solver", self.solver, ("exudyn", "modal"))
         if not self.trains:
             raise DefinitionError("trains", "no train given", "one or more train names")
         if self.max_speed_kmh < self.speed_min_kmh:
@@ -96,12 +96,12 @@ class SweepRun:
     @property
     def max_speed_kmh(self) -> float:
         """Highest speed of the sweep [km/h]."""
-        return self.speed_max_kmh if self.speed_max_kmh > 0 else 1.2 * self.design_speed_kmh
+        return self.speed_max_kmh if self.speed_max_kmh > 0 else SPEED_FACTOR * self.design_speed_kmh
 
     def speeds(self) -> np.ndarray:
         """Sweep speeds [m/s]."""
         n = int(np.floor((self.max_speed_kmh - self.speed_min_kmh) / self.speed_step_kmh + 1e-9))
-        return (self.speed_min_kmh + self.speed_step_kmh * np.arange(n + 1)) / 3.6
+        return (self.speed_min_kmh + self.speed_step_kmh * np.arange(n + 1)) / KMH_PER_M_S
 
 
 @dataclass(frozen=True)
@@ -118,7 +118,7 @@ class TrainRun:
     track: int = spec(0, ge=0, le=MAX_TRACKS)
     direction: int = spec(1, ge=-1, le=1)
     speed_kmh: float = spec(300.0, unit="km/h", ge=0, le=1000)
-    profile: Literal["constant", "accelerate", "brake"] = "constant"
+    profile: ProfileKind = "constant"
     rate: float = spec(0.0, unit="m/s²", ge=0, le=20)
     profile_start: float = spec(0.0, unit="s", ge=0, le=MAX_DURATION)
     target_speed_kmh: float | None = spec(None, unit="km/h", ge=0, le=1000)
@@ -128,7 +128,6 @@ class TrainRun:
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("profile", self.profile, ("constant", "accelerate", "brake"))
         if self.direction not in (1, -1):
             raise DefinitionError("direction", f"{self.direction!r}", "1 (towards +x) or -1 (towards -x)")
         if bool(self.consist) == bool(self.cars):
@@ -154,9 +153,6 @@ class RunSettings:
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("tread", self.tread, ("worn", "conical"))
-        check_choice("spin", self.spin, ("kinematic", "dynamic"))
-        check_choice("lateral", self.lateral, ("guidance", "creep", "profile"))
 
 
 @dataclass(frozen=True)
@@ -177,7 +173,6 @@ class Output:
 
     def __post_init__(self) -> None:
         check(self)
-        check_choice("format", self.format, ("parquet", "csv"))
 
 
 @dataclass(frozen=True)
@@ -243,8 +238,8 @@ class Scenario:
         for i, tr in enumerate(self.trains):
             try:
                 names = consist_cars(tr.consist) if tr.consist else tr.cars
-                v0 = tr.speed_kmh / 3.6
-                target = tr.target_speed_kmh / 3.6 if tr.target_speed_kmh is not None else None
+                v0 = tr.speed_kmh / KMH_PER_M_S
+                target = tr.target_speed_kmh / KMH_PER_M_S if tr.target_speed_kmh is not None else None
                 profile = SpeedProfile(speed=v0, kind=tr.profile, rate=tr.rate, start_time=tr.profile_start,
                                        target_speed=target)
             except DefinitionError as exc:
@@ -253,7 +248,7 @@ class Scenario:
                          for j, n in enumerate(names))
             start = tr.start_position
             if math.isnan(start):
-                start = -5.0 if tr.direction > 0 else self.bridge.length + 5.0
+                start = -APPROACH_START if tr.direction > 0 else self.bridge.length + APPROACH_START
             try:
                 out.append(Train(f"train{i}", cars, tr.track, tr.direction, float(start), profile, tr.jacobs))
             except DefinitionError as exc:
