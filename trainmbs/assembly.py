@@ -117,7 +117,7 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
     (the full S1002/60E1 contact per wheel in its own contact plane, on the moving rail point of the
     deck or the approach). Cars without wheelsets run with the guidance model.
 
-    ``ground_motion`` (a :class:`bridges.seismic.GroundDrive`): uniform earthquake input — the
+    ``ground_motion`` (a :class:`bridges.ground_drive.GroundDrive`): uniform earthquake input — the
     bridge frame and the approach track (a rigid track body carrying every approach and guidance
     marker) follow the ground (Yang–Yau–Wu ch. 11). ``support_drives``: one drive per bearing line of
     a Craig–Bampton basis (multi-support input, e.g. wave passage); the approach track then follows

@@ -18,6 +18,7 @@ import numpy as np
 from bridges.base.errors import DefinitionError
 from bridges.base.schema import check, load_toml, spec
 
+from .vehicle_kinds import KINDS, kind_of
 from .vehicle_types import VehicleType, load_vehicle
 
 ProfileKind = Literal["constant", "accelerate", "brake"]
@@ -107,8 +108,9 @@ class Train:
     ``articulated``: the car bodies share Jacobs bogies at their ends (N bodies on N + 1 bogies)."""
 
     def __post_init__(self) -> None:
-        if self.articulated and any(c.kind not in ("car_2d", "car_3d") for c in self.cars):
-            raise DefinitionError("jacobs", "Jacobs bogies need bogie cars", "cars of kind car_2d / car_3d")
+        if self.articulated and not all(kind_of(c.kind).wheelsets for c in self.cars):
+            raise DefinitionError("jacobs", "Jacobs bogies need bogie cars",
+                                  "cars of kind " + " / ".join(k for k, v in KINDS.items() if v.wheelsets))
 
     name: str
     cars: tuple[VehicleType, ...]

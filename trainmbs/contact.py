@@ -34,6 +34,7 @@ from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from bridges.moving_contact import MovingRailPoint
 
 from .contact_law import ContactLaw
+from .symbolic_ops import symbolic_travel
 
 esym = exu.symbolic
 
@@ -66,25 +67,6 @@ def _make_uf(kind: str, conv_y, conv_z):
                     stiffness[1] * displacement[1] + damping[1] * (velocity[1] - conv_y),
                     stiffness[2] * displacement[2] + damping[2] * (velocity[2] - conv_z)]
     return uf
-
-
-def symbolic_travel(profile, t):
-    """Distance travelled by a speed profile (trainmbs.consist.SpeedProfile) as a symbolic
-    expression of time t, and the speed — the same formula as ``SpeedProfile.distance``."""
-    v0 = float(profile.speed)
-    if profile.kind == "constant":
-        return v0 * t, v0 + 0.0 * t
-    sign = 1.0 if profile.kind == "accelerate" else -1.0
-    end = profile._end_speed()
-    t0, a = float(profile.start_time), float(profile.rate)
-    t_ramp = abs(end - v0) / a if np.isfinite(end) else 1e12
-    v_end = float(end) if np.isfinite(end) else 0.0
-    tau = esym.min(esym.max(t - t0, esym.Real(0.0)), esym.Real(t_ramp))
-    rest = esym.max(t - t0 - t_ramp, esym.Real(0.0))
-    dist = v0 * esym.min(t, esym.Real(t0)) + v0 * tau + sign * 0.5 * a * tau * tau + v_end * rest
-    speed = esym.IfThenElse(t < t0, esym.Real(v0), esym.IfThenElse(t < t0 + t_ramp, v0 + sign * a * (t - t0),
-                                                                      esym.Real(v_end)))
-    return dist, speed
 
 
 class CompiledLaws:

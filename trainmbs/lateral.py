@@ -27,7 +27,7 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
-from .contact import symbolic_travel
+from .symbolic_ops import symbolic_travel
 
 esym = exu.symbolic
 

@@ -22,14 +22,15 @@ from bridges.base.errors import DefinitionError
 from bridges.base.units import KMH_PER_M_S
 from bridges.en1991 import SPEED_FACTOR
 from bridges.load_trains import LoadTrain, load_train
-from bridges.base.schema import check, from_mapping, load_toml, spec
+from bridges.base.schema import check, check_choice, from_mapping, load_toml, spec
 
 from irregularities.config import IrregularityConfig
 
 from .consist import ProfileKind, SpeedProfile, Train, consist_cars
 from .earthquake import EarthquakeConfig
 from .solver_settings import MovingLoadSolver, SolverSettings
-from .vehicle_types import load_vehicle
+from .contact_models import MODELS
+from .vehicle_types import Tread, load_vehicle
 
 HSLM_A = tuple(f"HSLM-A{k}" for k in range(1, 11))
 MAX_DURATION = 600.0
@@ -140,19 +141,22 @@ class TrainRun:
 class RunSettings:
     """Run length: ``duration`` [s] (0 = until the last axle has left the bridge, plus ``tail``
     [s]); ``tread`` of the Hertz constant ("worn" or "conical", Zhai); wheelset ``spin``
-    "kinematic" (default) or "dynamic"; ``lateral`` wheel–rail model "guidance" (no lateral slip,
-    default), "creep" (linear Kalker creep, S1002/60E1 conicity, flange stop) or "profile" (the full
-    S1002/60E1 wheel–rail contact per wheel: multi-point Hertz normal forces, Kalker creep with
-    spin and Shen–Hedrick–Elkins saturation, flange climb)."""
+    "kinematic" (default) or "dynamic"; ``lateral`` the wheel–rail model, a name registered in
+    ``trainmbs.contact_models.MODELS``: "guidance" (no lateral slip, default), "creep" (linear
+    Kalker creep, S1002/60E1 conicity, flange stop), "profile" (the full S1002/60E1 wheel–rail
+    contact per wheel: multi-point Hertz normal forces, Kalker creep with spin and
+    Shen–Hedrick–Elkins saturation, flange climb) or "vertical" (no lateral restraint, cars in the
+    vertical plane)."""
 
     duration: float = spec(0.0, unit="s", ge=0, le=MAX_DURATION)
     tail: float = spec(0.5, unit="s", ge=0, le=MAX_TAIL)
-    tread: Literal["worn", "conical"] = "worn"
+    tread: Tread = "worn"
     spin: Literal["kinematic", "dynamic"] = "kinematic"
-    lateral: Literal["guidance", "creep", "profile"] = "guidance"
+    lateral: str = "guidance"
 
     def __post_init__(self) -> None:
         check(self)
+        check_choice("lateral", self.lateral, MODELS)
 
 
 @dataclass(frozen=True)

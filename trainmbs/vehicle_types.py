@@ -14,11 +14,15 @@ from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
+from typing import Literal, get_args
 
 from bridges.base.errors import DefinitionError
 from bridges.base.schema import check, check_choice, from_mapping, load_toml, spec
 
 from .vehicle_kinds import GRAVITY, KINDS, kind_of
+
+#: Zhai's wheel treads of the Hertz constant
+Tread = Literal["worn", "conical"]
 
 
 @dataclass(frozen=True)
@@ -184,7 +188,7 @@ def load_vehicle(name: str, base: Path | None = None) -> VehicleType:
 def hertz_constant(radius: float, tread: str = "worn") -> float:
     """Zhai's empirical Hertz constant G [m/N^(2/3)] for wheel radius R [m]: conical tread
     4.57·R^−0.149·1e-8, worn (LM) tread 3.86·R^−0.115·1e-8 (Zhai, Vehicle–Track Coupled Dynamics)."""
-    check_choice("tread", tread, ("worn", "conical"))
+    check_choice("tread", tread, get_args(Tread))
     if not radius > 0:
         raise DefinitionError("wheel_radius", f"{radius!r} m", "> 0 m")
     return (3.86 * radius ** -0.115 if tread == "worn" else 4.57 * radius ** -0.149) * 1e-8
