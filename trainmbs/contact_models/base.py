@@ -62,7 +62,7 @@ class WheelRailModel(Feature):
 
     def setup(self, car: CarModel, train: Train) -> list[ContactSetup]:
         """The connector set-up of each of ``car``'s contact points (in their order)."""
-        return [ContactSetup(cp.law, True, None, float(cp.y - self._line(train, cp).y)) for cp in car.contacts]
+        return [ContactSetup(cp.law, True, None, float(cp.y - self.rail_line(train, cp).y)) for cp in car.contacts]
 
     def add_car(self, car: CarModel, train: Train, contacts: list[ContactInfo]) -> None:
         """After ``car``'s contacts exist: the model's own elements of the car."""
@@ -98,7 +98,8 @@ class WheelRailModel(Feature):
     def prepenetrate(self, q: np.ndarray) -> None:
         """Adjust the start coordinates ``q`` of the static solution (in place)."""
 
-    def _line(self, train: Train, cp: ContactPoint):
+    def rail_line(self, train: Train, cp: ContactPoint):
+        """The rail line under contact point ``cp`` of a car of ``train``."""
         return self.model.geometry(train.track).rails[cp.rail]
 
 

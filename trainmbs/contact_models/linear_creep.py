@@ -32,7 +32,7 @@ def creep_contact_setups(model: WheelRailModel, car: CarModel, train: Train, par
     out = []
     for cp in car.contacts:
         law = dataclasses.replace(cp.law, ky=0.0, cy=0.0, stiffness=params.hertz_G ** -1.5)
-        out.append(ContactSetup(law, False, None, float(cp.y - model._line(train, cp).y)))
+        out.append(ContactSetup(law, False, None, float(cp.y - model.rail_line(train, cp).y)))
     return out
 
 
@@ -54,7 +54,7 @@ class LinearCreep(WheelRailModel):
         self._sensors: list = []
 
     def setup(self, car: CarModel, train: Train) -> list[ContactSetup]:
-        self._params = car_creep_parameters(car)
+        self._params = car_creep_parameters(car)          # the car's, used by add_car next
         return creep_contact_setups(self, car, train, self._params)
 
     def add_car(self, car: CarModel, train: Train, contacts: list[ContactInfo]) -> None:
