@@ -34,7 +34,7 @@ from .outputs import outputs_of
 from .rail_contacts import ContactInfo, Irregularity, RailContacts
 from .solver_settings import SolverSettings
 from .track_geometry import TrackGeometry
-from .track_support import RigidSupport
+from .track_support import RigidSupport, TrackSupport
 from .vehicle_kinds import GRAVITY, BodyInfo, CarModel, Placement, kind_of
 from .vehicle_types import hertz_constant
 
@@ -50,7 +50,7 @@ class Model:
     ground: int
     trains: list[Train]
     laws: CompiledLaws
-    support: RigidSupport
+    support: TrackSupport
     rail_contacts: RailContacts
     moving_forces: MovingForces
     wheel_rail: WheelRailModel                      # the run's wheel–rail model

@@ -16,7 +16,7 @@ from .feature import Feature, Rows
 from .histories import RawHistories
 from .rail_contacts import travel
 from .track_geometry import TrackGeometry
-from .track_support import RigidSupport
+from .track_support import TrackSupport
 from .vehicle_kinds import CarModel, ForcePoint
 
 
@@ -36,7 +36,7 @@ class LoadInfo:
 class MovingForces(Feature):
     """All moving forces of a run, grouped by bridge rail line."""
 
-    def __init__(self, mbs: exu.MainSystem, trains: list[Train], support: RigidSupport,
+    def __init__(self, mbs: exu.MainSystem, trains: list[Train], support: TrackSupport,
                  bridge: BridgeBody | None) -> None:
         self.mbs, self.trains, self.support, self.bridge = mbs, trains, support, bridge
         self.loads: list[LoadInfo] = []

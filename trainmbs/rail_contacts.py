@@ -21,7 +21,7 @@ from .contact import RailContact
 from .feature import Feature, Rows
 from .histories import RawHistories
 from .track_geometry import TrackGeometry
-from .track_support import RigidSupport
+from .track_support import TrackSupport
 from .vehicle_kinds import ContactPoint
 
 if TYPE_CHECKING:
@@ -60,7 +60,7 @@ def travel(trains: list[Train], t: float | np.ndarray) -> np.ndarray:
 class RailContacts(Feature):
     """All contact points of a run (added with :meth:`add`), moved along their rails each step."""
 
-    def __init__(self, mbs: exu.MainSystem, trains: list[Train], support: RigidSupport,
+    def __init__(self, mbs: exu.MainSystem, trains: list[Train], support: TrackSupport,
                  irregularity: Irregularity | None) -> None:
         self.mbs, self.trains, self.support, self.irregularity = mbs, trains, support, irregularity
         self.contacts: list[ContactInfo] = []

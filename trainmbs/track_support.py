@@ -9,6 +9,8 @@ pads, sleepers and ballast) replaces this class, giving rail-body markers instea
 """
 from __future__ import annotations
 
+from typing import Protocol
+
 import exudyn as exu
 import numpy as np
 
@@ -17,6 +19,25 @@ from bridges.modal_basis import Line, ModalBasis
 from bridges.moving_contact import MovingRailPoint
 
 from .track_geometry import RailLine, TrackGeometry
+
+
+class TrackSupport(Protocol):
+    """What the rail contacts and moving forces ask of the structure under the rails."""
+
+    def rail_point(self, geometry: TrackGeometry, rail: int, s0: float) -> tuple[int, MovingRailPoint | None]:
+        """The approach marker of a contact on ``rail`` and its moving deck point (None: no deck)."""
+
+    def carries(self, line: RailLine) -> bool:
+        """Whether part of ``line`` lies on the bridge."""
+
+    def assembled(self) -> None:
+        """Called once after the system is assembled."""
+
+    def begin_step(self, static: bool) -> None:
+        """Called before the contacts of a step are located."""
+
+    def locate(self, line: RailLine, s: np.ndarray) -> tuple:
+        """Deck marker nodes, weights, on-bridge flags and rail slopes at positions s [m]."""
 
 
 class RigidSupport:
