@@ -145,6 +145,10 @@ def test_runner_writes_summary_timeseries_and_recording(tmp_path):
     s = json.loads((out / "summary.json").read_text())
     assert s["status"] == "completed" and s["wheel_lift_count"] == 0
     assert s["real_time_factor"] > 0 and s["modes"] == 4
+    # the wall time of each phase; the solve's is the one the RTF is of
+    assert set(s["phases_s"]) == {"basis", "assembly", "static_equilibrium", "solve", "output"}
+    assert all(v >= 0 for v in s["phases_s"].values())
+    assert s["phases_s"]["solve"] == s["wall_s"] == pytest.approx(s["simulated_s"] / s["real_time_factor"])
     ds = xr.open_dataset(out / "timeseries.nc", engine="h5netcdf")
     assert ds["Q"].attrs["units"] == "N"
     assert float(ds["Q"].max()) == pytest.approx(s["wheel_load_N"]["max"], rel=1e-9)

@@ -90,6 +90,7 @@ def cmd_run(args: argparse.Namespace) -> int:
           f"wheel loads {summary['wheel_load_N']['min'] / 1e3:.1f}–{summary['wheel_load_N']['max'] / 1e3:.1f} kN, "
           f"ΔQ/Q {summary['wheel_unloading_max']['dQ_over_Q']:.2f}, lifts {summary['wheel_lift_count']}, "
           f"RTF {summary['real_time_factor']:.2f} → {Path(args.out) / 'summary.json'}")
+    print("wall time [s]: " + ", ".join(f"{k.replace('_', ' ')} {v:.2f}" for k, v in summary["phases_s"].items()))
     return _print_verdicts(summary)
 
 

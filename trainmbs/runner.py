@@ -228,18 +228,21 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
     model = build_model(trains, basis, irregularity=IrregularityHook(profiles) if profiles else None,
                         tread=sc.run.tread, spin=sc.run.spin, lateral=sc.run.lateral, ground_motion=drive,
                         support_drives=supports)
+    t1 = time.perf_counter()
     try:
         static_equilibrium(model)
     except SolverError as exc:
         log(out, f"solver error: {exc}")
         raise
-    t_assembly = time.perf_counter() - t0
+    t2 = time.perf_counter()
+    t_assembly, t_static = t1 - t0, t2 - t1
     scene, deck_shapes = build_scene(model)
     rec_path = out / "recording.rrd" if sc.output.recording else None
 
     def write(raw, final: bool = True) -> dict[str, Any]:
         """summary.json and timeseries.nc of the histories ``raw`` (also the partial ones of a
         flush, ``final`` False: no plot)."""
+        t_out = time.perf_counter()
         summary, ds = analyse(raw, basis)
         with atomic(out / "timeseries.nc") as tmp:
             ds.to_netcdf(tmp, engine="h5netcdf")
@@ -249,6 +252,8 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
                               for tr in trains],
                    "frequencies_hz": [float(f) for f in basis.frequencies], "modes": basis.n_modes,
                    "mode_labels": mode_labels(basis), "basis_build_s": t_build, "assembly_s": t_assembly, **summary,
+                   "phases_s": {"basis": t_build, "assembly": t_assembly, "static_equilibrium": t_static,
+                                "solve": raw.wall_seconds, "output": 0.0},
                    "earthquake": ({"kind": sc.earthquake.kind, "start_s": drive.t_start,
                                    "pga_m_s2": [float(v) for v in drive.pga]}
                                   if drive is not None else {"kind": "none"}),
@@ -265,6 +270,7 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
             summary["files"]["plot"] = plot_run(response_frame(ds), out / "response.png",
                                                 f"{sc.name}: trains at {speeds} km/h — {sc.bridge.name}",
                                                 *_deck_limit(sc)).name
+        summary["phases_s"]["output"] = time.perf_counter() - t_out     # the summary file itself: < 1 ms
         write_json(summary, out / "summary.json")
         return summary
 
