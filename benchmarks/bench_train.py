@@ -16,6 +16,8 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 from _common import machine_facts  # noqa: E402
 
+import numpy as np  # noqa: E402
+
 from bridges import ModeSelection, build_basis  # noqa: E402
 from trainmbs.assembly import build_model, static_equilibrium  # noqa: E402
 from trainmbs.scenario import load_scenario  # noqa: E402
@@ -65,11 +67,22 @@ def main() -> None:
     base = run(sc, seconds=secs)
     print(base)
     print("\ngrowth with cars (default bridge modes):")
-    for n in (1, 2, 4, 8):
-        print(run(sc, n_cars=n, seconds=secs or 2.0))
+    cars = [run(sc, n_cars=n, seconds=secs or 2.0) for n in (1, 2, 4, 8)]
+    for r in cars:
+        print(r)
+    print(f"fitted exponent of ms/step in cars: {growth_exponent(cars, 'cars'):.2f}")
     print("\ngrowth with modes (8 cars):")
-    for m in (6, 10, 18, 30):
-        print(run(sc, n_modes=m, seconds=secs or 2.0))
+    modes = [run(sc, n_modes=m, seconds=secs or 2.0) for m in (6, 10, 18, 30, 60)]
+    for r in modes:
+        print(r)
+    print(f"fitted exponent of ms/step in modes: {growth_exponent(modes, 'modes'):.2f}")
+
+
+def growth_exponent(rows: list[dict], key: str) -> float:
+    """Least-squares slope of log(ms/step) over log(``key``): cost ∝ key^slope."""
+    x = np.log([r[key] for r in rows])
+    y = np.log([r["ms_per_step"] for r in rows])
+    return float(np.polyfit(x, y, 1)[0])
 
 
 if __name__ == "__main__":
