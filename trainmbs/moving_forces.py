@@ -41,6 +41,7 @@ class MovingForces(Feature):
         self.mbs, self.trains, self.support, self.bridge = mbs, trains, support, bridge
         self.loads: list[LoadInfo] = []
         self._lines: dict[tuple[int, int], list[int]] = {}
+        self._placed: list | None = None
 
     def add_car(self, car: CarModel, geometry: TrackGeometry, train: int, index: int) -> None:
         """The force points of ``car`` (on ``geometry``'s rails)."""
@@ -50,6 +51,7 @@ class MovingForces(Feature):
             if self.support.carries(line):
                 ld.load = MovingRailForce(self.mbs, self.bridge, line)
                 self._lines.setdefault((geometry.index, fp.rail), []).append(len(self.loads))
+                self._placed = None
             self.loads.append(ld)
 
     def positions_array(self, t: np.ndarray) -> np.ndarray:
@@ -62,10 +64,13 @@ class MovingForces(Feature):
     def update(self, t: float, static: bool) -> None:
         if not self._lines:
             return
+        if self._placed is None:       # per rail line, fixed once built: forces, s0 [m], train index, fz [N]
+            self._placed = [([self.loads[i].load for i in idx], np.array([self.loads[i].s0 for i in idx]),
+                             np.array([self.loads[i].train for i in idx], int),
+                             np.array([-self.loads[i].force.load for i in idx])) for idx in self._lines.values()]
         tr = travel(self.trains, t)[:, 0]
-        for idx in self._lines.values():
-            s = np.array([self.loads[i].s0 + tr[self.loads[i].train] for i in idx])
-            place_forces([self.loads[i].load for i in idx], s, np.array([-self.loads[i].force.load for i in idx]))
+        for forces, s0, train, fz in self._placed:
+            place_forces(forces, s0 + tr[train], fz)
 
     def collect(self, raw: RawHistories, rows: Rows) -> None:
         raw.loads = tuple(ld.force.label for ld in self.loads)
