@@ -1,0 +1,126 @@
+"""The train element (one compiled Exudyn element for all bodies and suspensions) against the
+same cars built of Exudyn rigid bodies and connectors (``trainmbs.car_builder``): free vibration
+of ICE3-type cars on ground springs at their wheel points, from static equilibrium with initial
+velocities of the car body and a bogie.
+
+The element's force kinematics are exact (finite rotations); only its inertia is small-angle
+(ω ≈ ȧ, no gyroscopic terms), whose error is of the order of the rotation angles (≈ 2e-3 rad
+here) relative to the rotational response, so every coordinate's history must agree within 1 %
+of its amplitude (measured: ≤ 0.8 %), and the vertical motion (settlement and bounce, barely
+coupled to the rotations) within 1e-4 (measured 3e-5)."""
+from __future__ import annotations
+
+import exudyn as exu
+import exudyn.itemInterface as eii
+import numpy as np
+import pytest
+from exudyn.rigidBodyUtilities import AngularVelocity2EulerParameters_t
+
+from bridges.integration import dynamic_settings
+from trainmbs.car_builder import CarBuilder
+from trainmbs.scenario import load_scenario
+from trainmbs.train_element import ElementBuilder, TrainElement
+from trainmbs.vehicle_kinds import Placement
+
+KW, CW = (2e7, 3e7, 2e9), (1e4, 1e4, 1e4)        # wheel-point ground springs [N/m], dampers [N·s/m]
+V0 = {"body": (0.0, 0.05, 0.1, 0.02, 0.01, 0.005), "bogie0": (0.0, 0.02, -0.05, 0.03, 0.0, 0.01)}
+T = 0.6
+
+
+def _static(mbs):
+    ss = exu.SimulationSettings()
+    ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    ss.staticSolver.newton.relativeTolerance = 1e-10
+    ss.staticSolver.numberOfLoadSteps = 4
+    ss.staticSolver.verboseMode = 0
+    assert exu.SolveStatic(mbs, ss)
+    return np.array(mbs.systemData.GetODE2Coordinates())
+
+
+def _cars(builder, n_cars):
+    tr = load_scenario()[0].make_trains()[0]
+    cars = []
+    for i, xc in enumerate(tr.car_centres()[:n_cars]):
+        c = builder.build_car(f"c{i}", tr.cars[i], Placement(float(xc), 0.0, 0.0, 0.0))
+        if cars:
+            builder.couple(cars[-1], c)
+        cars.append(c)
+    return cars
+
+
+def _settings():
+    return dynamic_settings(1e-3, T, spectral_radius=0.8, relative_tolerance=1e-8)
+
+
+def _old(n_cars):
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    ground = mbs.AddObject(eii.ObjectGround())
+    b = CarBuilder(mbs, ground)
+    cars = _cars(b, n_cars)
+    for cp in (cp for c in cars for cp in c.contacts):
+        ref = np.array(cp.wheelset.position) + np.array([0.0, cp.y, 0.0])
+        b.spring(mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=ground, localPosition=list(ref))), cp.marker, KW, CW)
+    bodies = [bd for c in cars for bd in c.bodies]
+    sens = [(mbs.AddSensor(eii.SensorBody(bodyNumber=bd.body, outputVariableType=exu.OutputVariableType.Displacement,
+                                          storeInternal=True)),
+             mbs.AddSensor(eii.SensorBody(bodyNumber=bd.body, outputVariableType=exu.OutputVariableType.Rotation,
+                                          storeInternal=True))) for bd in bodies]
+    mbs.Assemble()
+    q = _static(mbs)
+    v = np.zeros_like(q)
+    for bd in bodies:
+        name = bd.name.split("/")[-1]
+        if bd.name.startswith("c0/") and name in V0:
+            i = mbs.GetNodeODE2Index(bd.node)
+            v[i:i + 3] = V0[name][:3]
+            ep = q[i + 3:i + 7] + np.array(mbs.GetNode(bd.node)["referenceCoordinates"])[3:7]
+            v[i + 3:i + 7] = AngularVelocity2EulerParameters_t(np.array(V0[name][3:]), ep)
+    mbs.systemData.SetODE2Coordinates(q, exu.ConfigurationType.Initial)
+    mbs.systemData.SetODE2Coordinates_t(v, exu.ConfigurationType.Initial)
+    exu.SolveDynamic(mbs, _settings(), updateInitialValues=False, autoAssemble=False)
+    return [np.column_stack((mbs.GetSensorStoredData(a)[:, 1:], mbs.GetSensorStoredData(r)[:, 1:])) for a, r in sens]
+
+
+def _new(n_cars):
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    b = ElementBuilder()
+    cars = _cars(b, n_cars)
+    for cp in (cp for c in cars for cp in c.contacts):
+        b.spring(b.frame_point(np.array(cp.wheelset.position) + np.array([0.0, cp.y, 0.0])), cp.marker, KW, CW)
+    el = TrainElement(mbs, b.layout)
+    sens = mbs.AddSensor(eii.SensorNode(nodeNumber=el.node, outputVariableType=exu.OutputVariableType.Coordinates,
+                                        storeInternal=True))
+    mbs.Assemble()
+    q = _static(mbs)
+    v = np.zeros_like(q)
+    bodies = [bd for c in cars for bd in c.bodies]
+    for bd in bodies:
+        name = bd.name.split("/")[-1]
+        if bd.name.startswith("c0/") and name in V0:
+            for s, val in enumerate(V0[name]):
+                if el.dof[bd.body, s] >= 0:
+                    v[el.dof[bd.body, s]] = val
+    mbs.systemData.SetODE2Coordinates(q, exu.ConfigurationType.Initial)
+    mbs.systemData.SetODE2Coordinates_t(v, exu.ConfigurationType.Initial)
+    exu.SolveDynamic(mbs, _settings(), updateInitialValues=False, autoAssemble=False)
+    d = mbs.GetSensorStoredData(sens)[:, 1:]
+    return [np.column_stack([d[:, el.dof[bd.body, s]] if el.dof[bd.body, s] >= 0 else np.zeros(len(d))
+                             for s in range(6)]) for bd in bodies]
+
+
+@pytest.mark.parametrize("n_cars", [2])
+def test_train_element_reproduces_the_exudyn_bodies(n_cars):
+    old, new = _old(n_cars), _new(n_cars)
+    assert len(old) == len(new) == 7 * n_cars
+    worst = 0.0
+    for x1, x2 in zip(old, new):
+        n = min(len(x1), len(x2))
+        amp = np.abs(x1[:n]).max(axis=0)
+        moving = amp > 1e-6
+        err = np.abs(x1[:n] - x2[:n]).max(axis=0)
+        worst = max(worst, float((err[moving] / amp[moving]).max()))
+        assert np.all(err[~moving] < 1e-8)
+        assert err[2] < 1e-4 * max(amp[2], 1e-3)      # vertical: barely coupled to the rotations
+    assert worst < 0.01, worst

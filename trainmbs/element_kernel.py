@@ -1,0 +1,271 @@
+"""Compiled kernels of the train element (``trainmbs.train_element``): the generalised forces of
+every suspension element of a train and their Jacobian, in one call per residual.
+
+Bodies carry up to six coordinates relative to their reference pose, which moves along the track
+with the train: displacement u (3) of the centre of mass and Tait–Bryan angles a = (φ, θ, ψ)
+(R = Rx(φ)·Ry(θ)·Rz(ψ)); a coordinate index of −1 is a restrained coordinate (planar cars, wheelset
+spin held). A body point r (body frame) is at X + u + R·r with velocity u̇ + ω × R·r, ω = G(a)·ȧ;
+a force F there gives the generalised forces F and Gᵀ·((R·r) × F): the kinematics of every force
+element are exact (finite rotations), only the inertia uses the small-angle mass matrix
+(``trainmbs.train_element``). Body index −1 is a point of the track frame that moves with the
+train (at its reference position plus the track body's displacement: guidance springs, planar
+restraints' frame).
+
+Element kinds (the Exudyn connectors the car builder used to add, with their conventions): a
+Cartesian spring–damper f = k∘(p1 − p0 − offset) + c∘(v1 − v0), +f on point 0 and −f on point 1;
+a lateral bump stop (Cartesian y with a dead zone ±gap); a spring–damper along the line between
+its points (reference length L0); a roll spring k·(φ1 − φ0) between two bodies.
+
+The Jacobian is the linearisation of the elements at the current state without the geometric
+(pre-load) terms: it serves modified Newton, which converges to the exact residual whatever the
+iteration matrix, and it keeps the matrix sparse (12 × 12 blocks per element).
+"""
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+
+@nb.njit(cache=True)
+def rotation(a0: float, a1: float, a2: float, R: np.ndarray, G: np.ndarray) -> None:
+    """R = Rx(a0)·Ry(a1)·Rz(a2) and G with ω = G·ȧ (global frame), written into R, G (3 × 3)."""
+    c0, s0 = np.cos(a0), np.sin(a0)
+    c1, s1 = np.cos(a1), np.sin(a1)
+    c2, s2 = np.cos(a2), np.sin(a2)
+    R[0, 0] = c1 * c2
+    R[0, 1] = -c1 * s2
+    R[0, 2] = s1
+    R[1, 0] = c0 * s2 + s0 * s1 * c2
+    R[1, 1] = c0 * c2 - s0 * s1 * s2
+    R[1, 2] = -s0 * c1
+    R[2, 0] = s0 * s2 - c0 * s1 * c2
+    R[2, 1] = s0 * c2 + c0 * s1 * s2
+    R[2, 2] = c0 * c1
+    # columns: e_x, Rx·e_y, Rx·Ry·e_z
+    G[0, 0], G[1, 0], G[2, 0] = 1.0, 0.0, 0.0
+    G[0, 1], G[1, 1], G[2, 1] = 0.0, c0, s0
+    G[0, 2], G[1, 2], G[2, 2] = s1, -s0 * c1, c0 * c1
+
+
+@nb.njit(cache=True)
+def body_states(q, qt, dof, ref, R, G, X, V, W):
+    """Rotation R (nb × 3 × 3), G, position X (nb × 3, reference + displacement), velocity V and
+    angular velocity W of every body from the element coordinates q, q̇."""
+    a = np.zeros(3)
+    at = np.zeros(3)
+    for b in range(dof.shape[0]):
+        for k in range(3):
+            i = dof[b, k]
+            X[b, k] = ref[b, k] + (q[i] if i >= 0 else 0.0)
+            V[b, k] = qt[i] if i >= 0 else 0.0
+            j = dof[b, 3 + k]
+            a[k] = q[j] if j >= 0 else 0.0
+            at[k] = qt[j] if j >= 0 else 0.0
+        rotation(a[0], a[1], a[2], R[b], G[b])
+        for k in range(3):
+            W[b, k] = G[b, k, 0] * at[0] + G[b, k, 1] * at[1] + G[b, k, 2] * at[2]
+
+
+@nb.njit(cache=True)
+def point_state(b, r, R, X, V, W, track_x, track_v, p, v, rr):
+    """Position p, velocity v and the rotated arm rr = R·r of point r of body b (b = −1: the track
+    frame point at reference position r, displaced with the track body)."""
+    if b < 0:
+        for k in range(3):
+            p[k] = r[k] + track_x[k]
+            v[k] = track_v[k]
+            rr[k] = 0.0
+        return
+    for k in range(3):
+        rr[k] = R[b, k, 0] * r[0] + R[b, k, 1] * r[1] + R[b, k, 2] * r[2]
+    w = W[b]
+    p[0] = X[b, 0] + rr[0]
+    p[1] = X[b, 1] + rr[1]
+    p[2] = X[b, 2] + rr[2]
+    v[0] = V[b, 0] + w[1] * rr[2] - w[2] * rr[1]
+    v[1] = V[b, 1] + w[2] * rr[0] - w[0] * rr[2]
+    v[2] = V[b, 2] + w[0] * rr[1] - w[1] * rr[0]
+
+
+@nb.njit(cache=True)
+def apply_force(b, F, rr, dof, G, f, sign):
+    """Add sign·F at the point with arm rr of body b to the generalised forces f (b = −1: none,
+    the track frame is prescribed)."""
+    if b < 0:
+        return
+    for k in range(3):
+        i = dof[b, k]
+        if i >= 0:
+            f[i] += sign * F[k]
+    M0 = rr[1] * F[2] - rr[2] * F[1]
+    M1 = rr[2] * F[0] - rr[0] * F[2]
+    M2 = rr[0] * F[1] - rr[1] * F[0]
+    for k in range(3):
+        j = dof[b, 3 + k]
+        if j >= 0:
+            f[j] += sign * (G[b, 0, k] * M0 + G[b, 1, k] * M1 + G[b, 2, k] * M2)
+
+
+@nb.njit(cache=True)
+def element_forces(q, qt, dof, ref, pb, pr, ce_p, ce_k, ce_c, ce_off, ce_bump, ld_p, ld_len, ld_k, ld_c,
+                   rs_b, rs_k, track_x, track_v, R, G, X, V, W, f):
+    """Generalised forces (added to f) of all suspension elements at q, q̇; R, G, X, V, W are
+    work arrays (filled here, then valid for the caller, e.g. the contacts)."""
+    body_states(q, qt, dof, ref, R, G, X, V, W)
+    p0 = np.zeros(3)
+    p1 = np.zeros(3)
+    v0 = np.zeros(3)
+    v1 = np.zeros(3)
+    r0 = np.zeros(3)
+    r1 = np.zeros(3)
+    F = np.zeros(3)
+    for e in range(ce_p.shape[0]):
+        a, b = ce_p[e, 0], ce_p[e, 1]
+        point_state(pb[a], pr[a], R, X, V, W, track_x, track_v, p0, v0, r0)
+        point_state(pb[b], pr[b], R, X, V, W, track_x, track_v, p1, v1, r1)
+        if ce_bump[e]:
+            d = p1[1] - p0[1] - ce_off[e, 1]
+            gap, k = ce_k[e, 0], ce_k[e, 1]
+            F[0] = 0.0
+            F[2] = 0.0
+            F[1] = k * (d - gap) if d > gap else (k * (d + gap) if d < -gap else 0.0)
+        else:
+            for k in range(3):
+                F[k] = ce_k[e, k] * (p1[k] - p0[k] - ce_off[e, k]) + ce_c[e, k] * (v1[k] - v0[k])
+        apply_force(pb[a], F, r0, dof, G, f, 1.0)
+        apply_force(pb[b], F, r1, dof, G, f, -1.0)
+    for e in range(ld_p.shape[0]):
+        a, b = ld_p[e, 0], ld_p[e, 1]
+        point_state(pb[a], pr[a], R, X, V, W, track_x, track_v, p0, v0, r0)
+        point_state(pb[b], pr[b], R, X, V, W, track_x, track_v, p1, v1, r1)
+        d0, d1, d2 = p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]
+        L = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        n0, n1, n2 = d0 / L, d1 / L, d2 / L
+        Lt = n0 * (v1[0] - v0[0]) + n1 * (v1[1] - v0[1]) + n2 * (v1[2] - v0[2])
+        s = ld_k[e] * (L - ld_len[e]) + ld_c[e] * Lt
+        F[0], F[1], F[2] = s * n0, s * n1, s * n2
+        apply_force(pb[a], F, r0, dof, G, f, 1.0)
+        apply_force(pb[b], F, r1, dof, G, f, -1.0)
+    for e in range(rs_b.shape[0]):
+        a, b = rs_b[e, 0], rs_b[e, 1]
+        ia, ib = dof[a, 3], dof[b, 3]
+        phi_a = q[ia] if ia >= 0 else 0.0
+        phi_b = q[ib] if ib >= 0 else 0.0
+        m = rs_k[e] * (phi_b - phi_a)
+        if ia >= 0:
+            f[ia] += m
+        if ib >= 0:
+            f[ib] -= m
+
+
+@nb.njit(cache=True)
+def point_jacobian(b, rr, G, B):
+    """∂p/∂(u, a) of the point with arm rr of body b: B (3 × 6) = [I, −skew(rr)·G]."""
+    for i in range(3):
+        for j in range(6):
+            B[i, j] = 0.0
+        B[i, i] = 1.0
+    if b < 0:
+        for i in range(3):
+            B[i, i] = 0.0
+        return
+    # −skew(rr) = [[0, rr2, −rr1], [−rr2, 0, rr0], [rr1, −rr0, 0]]
+    S = np.zeros((3, 3))
+    S[0, 1], S[0, 2] = rr[2], -rr[1]
+    S[1, 0], S[1, 2] = -rr[2], rr[0]
+    S[2, 0], S[2, 1] = rr[1], -rr[0]
+    for i in range(3):
+        for j in range(3):
+            B[i, 3 + j] = S[i, 0] * G[b, 0, j] + S[i, 1] * G[b, 1, j] + S[i, 2] * G[b, 2, j]
+
+
+@nb.njit(cache=True)
+def add_pair_block(ba, bb, Ba, Bb, Kf, dof, rows, cols, vals, n):
+    """Add the Jacobian blocks of a point pair with force law derivative Kf (3 × 3, already times
+    the solver factors; force +f on a, −f on b, f a function of p_b − p_a) as triplets from n;
+    returns the new count."""
+    bodies = (ba, bb)
+    for x in range(2):
+        bx = bodies[x]
+        if bx < 0:
+            continue
+        Bx = Ba if x == 0 else Bb
+        for y in range(2):
+            by = bodies[y]
+            if by < 0:
+                continue
+            By = Ba if y == 0 else Bb
+            # LHS = −f_user: on a (+f) the derivative wrt p_b is −Kf, wrt p_a +Kf ... with sign s
+            s = 1.0 if x == y else -1.0
+            for i in range(6):
+                ri = dof[bx, i]
+                if ri < 0:
+                    continue
+                for j in range(6):
+                    cj = dof[by, j]
+                    if cj < 0:
+                        continue
+                    v = 0.0
+                    for k in range(3):
+                        for m in range(3):
+                            v += Bx[k, i] * Kf[k, m] * By[m, j]
+                    if v != 0.0:
+                        rows[n] = ri
+                        cols[n] = cj
+                        vals[n] = s * v
+                        n += 1
+    return n
+
+
+@nb.njit(cache=True)
+def element_jacobian(q, qt, dof, ref, pb, pr, ce_p, ce_k, ce_c, ce_off, ce_bump, ld_p, ld_len, ld_k, ld_c,
+                     rs_b, rs_k, track_x, track_v, fac, fac_t, R, G, X, V, W, rows, cols, vals, n):
+    """Jacobian triplets (from n; returns the new count) of the suspension elements' part of the
+    residual (−generalised forces): fac·∂/∂q + fac_t·∂/∂q̇."""
+    body_states(q, qt, dof, ref, R, G, X, V, W)
+    p0 = np.zeros(3)
+    p1 = np.zeros(3)
+    v0 = np.zeros(3)
+    v1 = np.zeros(3)
+    r0 = np.zeros(3)
+    r1 = np.zeros(3)
+    Ba = np.zeros((3, 6))
+    Bb = np.zeros((3, 6))
+    Kf = np.zeros((3, 3))
+    for e in range(ce_p.shape[0]):
+        a, b = ce_p[e, 0], ce_p[e, 1]
+        point_state(pb[a], pr[a], R, X, V, W, track_x, track_v, p0, v0, r0)
+        point_state(pb[b], pr[b], R, X, V, W, track_x, track_v, p1, v1, r1)
+        Kf[:, :] = 0.0
+        if ce_bump[e]:
+            d = p1[1] - p0[1] - ce_off[e, 1]
+            Kf[1, 1] = fac * ce_k[e, 1] if abs(d) > ce_k[e, 0] else 0.0
+        else:
+            for k in range(3):
+                Kf[k, k] = fac * ce_k[e, k] + fac_t * ce_c[e, k]
+        point_jacobian(pb[a], r0, G, Ba)
+        point_jacobian(pb[b], r1, G, Bb)
+        n = add_pair_block(pb[a], pb[b], Ba, Bb, Kf, dof, rows, cols, vals, n)
+    for e in range(ld_p.shape[0]):
+        a, b = ld_p[e, 0], ld_p[e, 1]
+        point_state(pb[a], pr[a], R, X, V, W, track_x, track_v, p0, v0, r0)
+        point_state(pb[b], pr[b], R, X, V, W, track_x, track_v, p1, v1, r1)
+        d = p1 - p0
+        L = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+        kk = fac * ld_k[e] + fac_t * ld_c[e]
+        for i in range(3):
+            for j in range(3):
+                Kf[i, j] = kk * d[i] * d[j] / (L * L)
+        point_jacobian(pb[a], r0, G, Ba)
+        point_jacobian(pb[b], r1, G, Bb)
+        n = add_pair_block(pb[a], pb[b], Ba, Bb, Kf, dof, rows, cols, vals, n)
+    for e in range(rs_b.shape[0]):
+        ia, ib = dof[rs_b[e, 0], 3], dof[rs_b[e, 1], 3]
+        k = fac * rs_k[e]
+        for (i, j, s) in ((ia, ia, 1.0), (ib, ib, 1.0), (ia, ib, -1.0), (ib, ia, -1.0)):
+            if i >= 0 and j >= 0:
+                rows[n] = i
+                cols[n] = j
+                vals[n] = s * k
+                n += 1
+    return n

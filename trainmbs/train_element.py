@@ -1,0 +1,226 @@
+"""The trains' bodies and suspensions as one compiled Exudyn element (issue 14).
+
+Instead of one Exudyn rigid body per car body, bogie and wheelset with ~35 connectors and spin
+locks per car, all bodies of a run are the coordinates of one ``NodeGenericODE2`` and one
+``ObjectGenericODE2``: a constant (small-angle) mass matrix, gravity as a constant force, and every
+suspension element evaluated by the compiled kernel ``trainmbs.element_kernel`` in one Python call
+per residual, with a sparse analytic Jacobian. Bodies move in a frame that follows the track with
+the train (Yang–Yau–Wu ch. 10: small motions about the travelling reference), so the coordinates
+are perturbations: the reference pose translates with the train, the coordinates stay small.
+
+:class:`ElementBuilder` is the car builder's back end for this element: the vehicle kinds build
+their cars through the same primitives (``trainmbs.car_builder``), which here record bodies,
+points and elements instead of adding Exudyn items.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import exudyn as exu
+import exudyn.itemInterface as eii
+import numpy as np
+
+from . import element_kernel as ek
+from .car_builder import MAXWELL_NODE_MASS, CarBuilder
+from .vehicle_kinds import GRAVITY, BodyInfo, CarModel, Role
+
+#: coordinate slots of a body: u_x, u_y, u_z, φ, θ, ψ
+SLOTS = 6
+PLANAR_SLOTS = (1, 3, 5)        # y, roll, yaw: restrained in vertical-plane cars
+SPIN_SLOT = 4                   # pitch of a wheelset: held with kinematic spin
+
+
+@dataclass
+class ElementLayout:
+    """Bodies, points and force elements of the train element, as recorded by the builder (lists;
+    :meth:`arrays` makes the kernel's arrays)."""
+
+    mass: list[tuple[float, float, float, float]] = field(default_factory=list)   # m [kg], Ixx, Iyy, Izz [kg·m²]
+    ref: list[tuple[float, float, float]] = field(default_factory=list)          # reference CoG [m]
+    free: list[list[bool]] = field(default_factory=list)                         # per body: the 6 slots
+    gravity: list[bool] = field(default_factory=list)
+    point_body: list[int] = field(default_factory=list)                          # −1: track frame point
+    point_r: list[tuple[float, float, float]] = field(default_factory=list)
+    cartesian: list[tuple] = field(default_factory=list)        # (p0, p1, k3, c3, offset3, bump)
+    lines: list[tuple] = field(default_factory=list)            # (p0, p1, L0, k, c)
+    rolls: list[tuple] = field(default_factory=list)            # (b0, b1, k)
+
+    def add_body(self, mass, inertia, ref, rotations: bool, gravity: bool = True) -> int:
+        self.mass.append((float(mass), *map(float, inertia)))
+        self.ref.append(tuple(map(float, ref)))
+        self.free.append([True, True, True] + [rotations] * 3)
+        self.gravity.append(gravity)
+        return len(self.mass) - 1
+
+    def add_point(self, body: int, r) -> int:
+        self.point_body.append(int(body))
+        self.point_r.append(tuple(map(float, r)))
+        return len(self.point_body) - 1
+
+
+class ElementBuilder(CarBuilder):
+    """Car-builder back end that records the cars into an :class:`ElementLayout` (see the module
+    docstring); body numbers of its :class:`BodyInfo` are indices into the layout."""
+
+    def __init__(self, gravity: float = GRAVITY, spin: str = "kinematic") -> None:
+        if spin != "kinematic":
+            raise NotImplementedError("the train element holds the wheelset spin (kinematic spin)")
+        self.mbs = None
+        self.ground = -1
+        self.spin = spin
+        self.g = [0.0, 0.0, -gravity]
+        self.layout = ElementLayout()
+
+    def rigid(self, car: CarModel, name: str, role: Role, b, pos, vel, omega, kind: str = "box") -> BodyInfo:
+        k = self.layout.add_body(b.mass, (b.Ixx, b.Iyy, b.Izz), pos, True)
+        info = BodyInfo(f"{car.name}/{name}", -1, k, role, kind, tuple(b.size), True, tuple(map(float, pos)),
+                        tuple(map(float, vel)))
+        car.bodies.append(info)
+        return info
+
+    def point_mass(self, car: CarModel, name: str, role: Role, mass: float, pos, vel, size=(1.0, 1.0, 1.0)) -> BodyInfo:
+        k = self.layout.add_body(mass, (0.0, 0.0, 0.0), pos, False)
+        info = BodyInfo(f"{car.name}/{name}", -1, k, role, "box", tuple(size), False, tuple(map(float, pos)),
+                        tuple(map(float, vel)))
+        car.bodies.append(info)
+        return info
+
+    def marker(self, body: BodyInfo, local) -> int:
+        return self.layout.add_point(body.body, local if body.rigid else (0.0, 0.0, 0.0))
+
+    def frame_point(self, position) -> int:
+        """A point of the track frame at ``position`` [m] (moves with the train and the track body)."""
+        return self.layout.add_point(-1, position)
+
+    def spring(self, m0: int, m1: int, k, c) -> int:
+        self.layout.cartesian.append((m0, m1, tuple(map(float, k)), tuple(map(float, c)), (0.0, 0.0, 0.0), False))
+        return len(self.layout.cartesian) - 1
+
+    def planar(self, body: BodyInfo) -> None:
+        for s in PLANAR_SLOTS:
+            self.layout.free[body.body][s] = False
+
+    def spin_lock(self, car: CarModel, wheelset: BodyInfo) -> None:
+        self.layout.free[wheelset.body][SPIN_SLOT] = False
+
+    def series_damper(self, b0: BodyInfo, p0, b1: BodyInfo, p1, length: float, damping: float,
+                      series_stiffness: float) -> None:
+        m0, m1 = self.marker(b0, p0), self.marker(b1, p1)
+        if series_stiffness > 0:
+            pos = np.array(b0.position) + np.array(p0, float)
+            node = self.layout.add_body(MAXWELL_NODE_MASS, (0.0, 0.0, 0.0), pos, False, gravity=False)
+            mn = self.layout.add_point(node, (0.0, 0.0, 0.0))
+            k = series_stiffness
+            self.spring(m0, mn, (k, k, k), (0, 0, 0))
+            m0 = mn
+        self.layout.lines.append((m0, m1, float(length), 0.0, float(damping)))
+
+    def roll_spring(self, b0: BodyInfo, p0, b1: BodyInfo, p1, k_roll: float) -> None:
+        self.layout.rolls.append((b0.body, b1.body, float(k_roll)))
+
+    def bump_stop(self, b0: BodyInfo, p0, b1: BodyInfo, p1, clearance: float, stiffness: float) -> None:
+        self.layout.cartesian.append((self.marker(b0, p0), self.marker(b1, p1), (float(clearance), float(stiffness), 0.0),
+                                      (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), True))
+
+
+class TrainElement:
+    """The Exudyn node and object of a recorded :class:`ElementLayout` in ``mbs``; ``track_node``
+    (optional) is the rigid track body's node whose displacement moves the track-frame points."""
+
+    def __init__(self, mbs: exu.MainSystem, layout: ElementLayout, gravity: float = GRAVITY,
+                 track_node: int | None = None) -> None:
+        L = layout
+        nb = len(L.mass)
+        dof = -np.ones((nb, SLOTS), np.int64)
+        n = 0
+        for b in range(nb):
+            for s in range(SLOTS):
+                if L.free[b][s]:
+                    dof[b, s] = n
+                    n += 1
+        self.n = n
+        self.dof = dof
+        mass = np.zeros(n)
+        force = np.zeros(n)
+        for b, (m, ixx, iyy, izz) in enumerate(L.mass):
+            for s, v in enumerate((m, m, m, ixx, iyy, izz)):
+                if dof[b, s] >= 0:
+                    mass[dof[b, s]] = v
+            if L.gravity[b]:
+                force[dof[b, 2]] = -m * gravity
+        self.mass = mass
+        self.ref = np.array(L.ref, float).reshape(-1, 3)
+        self.pb = np.array(L.point_body, np.int64)
+        self.pr = np.array(L.point_r, float).reshape(-1, 3)
+        ce = L.cartesian
+        self.ce_p = np.array([e[0:2] for e in ce], np.int64).reshape(-1, 2)
+        self.ce_k = np.array([e[2] for e in ce], float).reshape(-1, 3)
+        self.ce_c = np.array([e[3] for e in ce], float).reshape(-1, 3)
+        self.ce_off = np.array([e[4] for e in ce], float).reshape(-1, 3)
+        self.ce_bump = np.array([e[5] for e in ce], np.bool_)
+        self.ld_p = np.array([e[0:2] for e in L.lines], np.int64).reshape(-1, 2)
+        self.ld_len = np.array([e[2] for e in L.lines], float)
+        self.ld_k = np.array([e[3] for e in L.lines], float)
+        self.ld_c = np.array([e[4] for e in L.lines], float)
+        self.rs_b = np.array([e[0:2] for e in L.rolls], np.int64).reshape(-1, 2)
+        self.rs_k = np.array([e[2] for e in L.rolls], float)
+        self.track_x = np.zeros(3)
+        self.track_v = np.zeros(3)
+        # work arrays
+        self._R = np.zeros((nb, 3, 3))
+        self._G = np.zeros((nb, 3, 3))
+        self._X = np.zeros((nb, 3))
+        self._V = np.zeros((nb, 3))
+        self._W = np.zeros((nb, 3))
+        self._f = np.zeros(n)
+        cap = 144 * (len(ce) + len(L.lines)) + 4 * len(L.rolls) + 16
+        self._rows = np.zeros(cap, np.int64)
+        self._cols = np.zeros(cap, np.int64)
+        self._vals = np.zeros(cap)
+        self.mbs = mbs
+        self.node = mbs.AddNode(eii.NodeGenericODE2(name="trains", numberOfODE2Coordinates=n,
+                                                    referenceCoordinates=[0.0] * n, initialCoordinates=[0.0] * n,
+                                                    initialCoordinates_t=[0.0] * n))
+        mm = exu.MatrixContainer()
+        mm.SetWithSparseMatrixCSR(n, n, np.column_stack((np.arange(n), np.arange(n), mass)))
+        self.object = mbs.AddObject(eii.ObjectGenericODE2(
+            name="trains", nodeNumbers=[self.node], massMatrix=mm,
+            forceUserFunction=self._force, jacobianUserFunction=self._jacobian,
+            visualization=eii.VObjectGenericODE2(show=False)))
+        # gravity as loads (not the object's force vector): static solutions scale loads by their
+        # load steps
+        for i in np.flatnonzero(force):
+            m = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=self.node, coordinate=int(i)))
+            mbs.AddLoad(eii.LoadCoordinate(markerNumber=m, load=float(force[i])))
+
+    def _args(self):
+        return (self.dof, self.ref, self.pb, self.pr, self.ce_p, self.ce_k, self.ce_c, self.ce_off, self.ce_bump,
+                self.ld_p, self.ld_len, self.ld_k, self.ld_c, self.rs_b, self.rs_k, self.track_x, self.track_v)
+
+    def forces(self, q: np.ndarray, qt: np.ndarray) -> np.ndarray:
+        """The generalised forces of all elements at q, q̇ (a work array, valid until the next call)."""
+        f = self._f
+        f[:] = 0.0
+        ek.element_forces(q, qt, *self._args(), self._R, self._G, self._X, self._V, self._W, f)
+        return f
+
+    def _force(self, mbs, t, itemNumber, q, q_t):
+        return self.forces(np.asarray(q), np.asarray(q_t))
+
+    def jacobian_triplets(self, q: np.ndarray, qt: np.ndarray, fac: float, fac_t: float) -> np.ndarray:
+        """(row, col, value) triplets of fac·∂(−f)/∂q + fac_t·∂(−f)/∂q̇ (nnz × 3)."""
+        c = ek.element_jacobian(q, qt, *self._args(), fac, fac_t, self._R, self._G, self._X, self._V, self._W,
+                                self._rows, self._cols, self._vals, 0)
+        return np.column_stack((self._rows[:c], self._cols[:c], self._vals[:c]))
+
+    def _jacobian(self, mbs, t, itemNumber, q, q_t, fODE2, fODE2_t):
+        mc = exu.MatrixContainer()
+        mc.SetWithSparseMatrixCSR(self.n, self.n, self.jacobian_triplets(np.asarray(q), np.asarray(q_t), fODE2, fODE2_t))
+        return mc
+
+    def coordinates(self, body: int, configuration=exu.ConfigurationType.Current) -> np.ndarray:
+        """The six slots of ``body`` (restrained ones 0) in ``configuration``."""
+        q = np.asarray(self.mbs.systemData.GetODE2Coordinates(configuration=configuration))
+        i0 = self.mbs.GetNodeODE2Index(self.node)
+        d = self.dof[body]
+        return np.where(d >= 0, q[i0 + np.maximum(d, 0)], 0.0)
