@@ -82,7 +82,7 @@ def _old(n_cars):
     return [np.column_stack((mbs.GetSensorStoredData(a)[:, 1:], mbs.GetSensorStoredData(r)[:, 1:])) for a, r in sens]
 
 
-def _new(n_cars):
+def _new(n_cars, linearised):
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
     b = ElementBuilder()
@@ -90,8 +90,8 @@ def _new(n_cars):
     for cp in (cp for c in cars for cp in c.contacts):
         b.spring(b.frame_point(np.array(cp.wheelset.position) + np.array([0.0, cp.y, 0.0])), cp.marker, KW, CW)
     el = TrainElement(mbs, b.layout)
-    sens = mbs.AddSensor(eii.SensorNode(nodeNumber=el.node, outputVariableType=exu.OutputVariableType.Coordinates,
-                                        storeInternal=True))
+    sens = [mbs.AddSensor(eii.SensorNode(nodeNumber=nd, outputVariableType=exu.OutputVariableType.Coordinates,
+                                         storeInternal=True)) for nd in el.nodes]
     mbs.Assemble()
     q = _static(mbs)
     v = np.zeros_like(q)
@@ -104,15 +104,26 @@ def _new(n_cars):
                     v[el.dof[bd.body, s]] = val
     mbs.systemData.SetODE2Coordinates(q, exu.ConfigurationType.Initial)
     mbs.systemData.SetODE2Coordinates_t(v, exu.ConfigurationType.Initial)
+    if linearised:
+        mbs.systemData.SetODE2Coordinates(q, exu.ConfigurationType.Current)
+        el.linearise()
+        mbs.Assemble()
+
+        def pre_step(mbs, t):
+            el.step()
+            return True
+        mbs.SetPreStepUserFunction(pre_step)
+        mbs.systemData.SetODE2Coordinates(q, exu.ConfigurationType.Initial)
+        mbs.systemData.SetODE2Coordinates_t(v, exu.ConfigurationType.Initial)
     exu.SolveDynamic(mbs, _settings(), updateInitialValues=False, autoAssemble=False)
-    d = mbs.GetSensorStoredData(sens)[:, 1:]
+    d = np.column_stack([mbs.GetSensorStoredData(s)[:, 1:] for s in sens])
     return [np.column_stack([d[:, el.dof[bd.body, s]] if el.dof[bd.body, s] >= 0 else np.zeros(len(d))
                              for s in range(6)]) for bd in bodies]
 
 
-@pytest.mark.parametrize("n_cars", [2])
-def test_train_element_reproduces_the_exudyn_bodies(n_cars):
-    old, new = _old(n_cars), _new(n_cars)
+@pytest.mark.parametrize("linearised", [False, True])
+def test_train_element_reproduces_the_exudyn_bodies(linearised, n_cars=2):
+    old, new = _old(n_cars), _new(n_cars, linearised)
     assert len(old) == len(new) == 7 * n_cars
     worst = 0.0
     for x1, x2 in zip(old, new):
@@ -123,4 +134,5 @@ def test_train_element_reproduces_the_exudyn_bodies(n_cars):
         worst = max(worst, float((err[moving] / amp[moving]).max()))
         assert np.all(err[~moving] < 1e-8)
         assert err[2] < 1e-4 * max(amp[2], 1e-3)      # vertical: barely coupled to the rotations
+    print("worst", worst)
     assert worst < 0.01, worst

@@ -39,14 +39,16 @@ class ElementLayout:
     ref: list[tuple[float, float, float]] = field(default_factory=list)          # reference CoG [m]
     free: list[list[bool]] = field(default_factory=list)                         # per body: the 6 slots
     gravity: list[bool] = field(default_factory=list)
+    wheelset: list[bool] = field(default_factory=list)                           # per body
     point_body: list[int] = field(default_factory=list)                          # −1: track frame point
     point_r: list[tuple[float, float, float]] = field(default_factory=list)
     cartesian: list[tuple] = field(default_factory=list)        # (p0, p1, k3, c3, offset3, bump)
     lines: list[tuple] = field(default_factory=list)            # (p0, p1, L0, k, c)
     rolls: list[tuple] = field(default_factory=list)            # (b0, b1, k)
 
-    def add_body(self, mass, inertia, ref, rotations: bool, gravity: bool = True) -> int:
+    def add_body(self, mass, inertia, ref, rotations: bool, gravity: bool = True, wheelset: bool = False) -> int:
         self.mass.append((float(mass), *map(float, inertia)))
+        self.wheelset.append(wheelset)
         self.ref.append(tuple(map(float, ref)))
         self.free.append([True, True, True] + [rotations] * 3)
         self.gravity.append(gravity)
@@ -72,14 +74,14 @@ class ElementBuilder(CarBuilder):
         self.layout = ElementLayout()
 
     def rigid(self, car: CarModel, name: str, role: Role, b, pos, vel, omega, kind: str = "box") -> BodyInfo:
-        k = self.layout.add_body(b.mass, (b.Ixx, b.Iyy, b.Izz), pos, True)
+        k = self.layout.add_body(b.mass, (b.Ixx, b.Iyy, b.Izz), pos, True, wheelset=role is Role.WHEELSET)
         info = BodyInfo(f"{car.name}/{name}", -1, k, role, kind, tuple(b.size), True, tuple(map(float, pos)),
                         tuple(map(float, vel)))
         car.bodies.append(info)
         return info
 
     def point_mass(self, car: CarModel, name: str, role: Role, mass: float, pos, vel, size=(1.0, 1.0, 1.0)) -> BodyInfo:
-        k = self.layout.add_body(mass, (0.0, 0.0, 0.0), pos, False)
+        k = self.layout.add_body(mass, (0.0, 0.0, 0.0), pos, False, wheelset=role is Role.WHEELSET)
         info = BodyInfo(f"{car.name}/{name}", -1, k, role, "box", tuple(size), False, tuple(map(float, pos)),
                         tuple(map(float, vel)))
         car.bodies.append(info)
@@ -124,31 +126,50 @@ class ElementBuilder(CarBuilder):
 
 
 class TrainElement:
-    """The Exudyn node and object of a recorded :class:`ElementLayout` in ``mbs``; ``track_node``
-    (optional) is the rigid track body's node whose displacement moves the track-frame points."""
+    """The Exudyn nodes and object of a recorded :class:`ElementLayout` in ``mbs``.
 
-    def __init__(self, mbs: exu.MainSystem, layout: ElementLayout, gravity: float = GRAVITY,
-                 track_node: int | None = None) -> None:
+    Coordinates: one node for the car bodies, bogies and Maxwell nodes, one for the wheelsets (so
+    that a contact element sees the wheelsets' coordinates only). Two modes:
+
+    * exact (static solutions): the kernel is the object's force user function, with the analytic
+      Jacobian;
+    * linearised (:meth:`linearise`, the dynamic run): the tangent K₀, D₀ at the static equilibrium
+      (with the preloads' geometric terms, by central differences of the exact forces) are the
+      object's constant stiffness and damping matrices, evaluated in C++, and each step
+      (:meth:`step`) sets the force vector f(q_n, q̇_n) + K₀·q_n + D₀·q̇_n from the exact forces
+      at the step start: the residual is then the exact force up to (K_t − K₀)·Δq over one step
+      (geometric stiffness changes times a step's increment), with no Python call per residual.
+    """
+
+    def __init__(self, mbs: exu.MainSystem, layout: ElementLayout, gravity: float = GRAVITY) -> None:
         L = layout
         nb = len(L.mass)
         dof = -np.ones((nb, SLOTS), np.int64)
         n = 0
-        for b in range(nb):
-            for s in range(SLOTS):
-                if L.free[b][s]:
-                    dof[b, s] = n
-                    n += 1
+        wheelset = L.wheelset
+        for group in (False, True):          # bodies first, wheelsets after
+            for b in range(nb):
+                if wheelset[b] != group:
+                    continue
+                for s in range(SLOTS):
+                    if L.free[b][s]:
+                        dof[b, s] = n
+                        n += 1
+            if not group:
+                self.n_bodies = n
         self.n = n
+        self.n_wheelsets = n - self.n_bodies
         self.dof = dof
         mass = np.zeros(n)
-        force = np.zeros(n)
+        gravity_force = np.zeros(n)
         for b, (m, ixx, iyy, izz) in enumerate(L.mass):
             for s, v in enumerate((m, m, m, ixx, iyy, izz)):
                 if dof[b, s] >= 0:
                     mass[dof[b, s]] = v
             if L.gravity[b]:
-                force[dof[b, 2]] = -m * gravity
+                gravity_force[dof[b, 2]] = -m * gravity
         self.mass = mass
+        self.gravity = gravity_force
         self.ref = np.array(L.ref, float).reshape(-1, 3)
         self.pb = np.array(L.point_body, np.int64)
         self.pr = np.array(L.point_r, float).reshape(-1, 3)
@@ -177,21 +198,31 @@ class TrainElement:
         self._rows = np.zeros(cap, np.int64)
         self._cols = np.zeros(cap, np.int64)
         self._vals = np.zeros(cap)
+        self.K0 = self.D0 = None
         self.mbs = mbs
-        self.node = mbs.AddNode(eii.NodeGenericODE2(name="trains", numberOfODE2Coordinates=n,
-                                                    referenceCoordinates=[0.0] * n, initialCoordinates=[0.0] * n,
-                                                    initialCoordinates_t=[0.0] * n))
+        self.nodes = []
+        for name, k in (("train bodies", self.n_bodies), ("wheelsets", self.n_wheelsets)):
+            if k:
+                self.nodes.append(mbs.AddNode(eii.NodeGenericODE2(
+                    name=name, numberOfODE2Coordinates=k, referenceCoordinates=[0.0] * k,
+                    initialCoordinates=[0.0] * k, initialCoordinates_t=[0.0] * k)))
+        self.wheelset_node = self.nodes[-1] if self.n_wheelsets else None
         mm = exu.MatrixContainer()
         mm.SetWithSparseMatrixCSR(n, n, np.column_stack((np.arange(n), np.arange(n), mass)))
         self.object = mbs.AddObject(eii.ObjectGenericODE2(
-            name="trains", nodeNumbers=[self.node], massMatrix=mm,
+            name="trains", nodeNumbers=self.nodes, massMatrix=mm,
             forceUserFunction=self._force, jacobianUserFunction=self._jacobian,
             visualization=eii.VObjectGenericODE2(show=False)))
         # gravity as loads (not the object's force vector): static solutions scale loads by their
         # load steps
-        for i in np.flatnonzero(force):
-            m = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=self.node, coordinate=int(i)))
-            mbs.AddLoad(eii.LoadCoordinate(markerNumber=m, load=float(force[i])))
+        for i in np.flatnonzero(gravity_force):
+            node, j = self.node_coordinate(int(i))
+            m = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=node, coordinate=j))
+            mbs.AddLoad(eii.LoadCoordinate(markerNumber=m, load=float(gravity_force[i])))
+
+    def node_coordinate(self, i: int) -> tuple[int, int]:
+        """(node, coordinate in the node) of element coordinate i."""
+        return (self.nodes[0], i) if i < self.n_bodies else (self.nodes[-1], i - self.n_bodies)
 
     def _args(self):
         return (self.dof, self.ref, self.pb, self.pr, self.ce_p, self.ce_k, self.ce_c, self.ce_off, self.ce_bump,
@@ -208,7 +239,8 @@ class TrainElement:
         return self.forces(np.asarray(q), np.asarray(q_t))
 
     def jacobian_triplets(self, q: np.ndarray, qt: np.ndarray, fac: float, fac_t: float) -> np.ndarray:
-        """(row, col, value) triplets of fac·∂(−f)/∂q + fac_t·∂(−f)/∂q̇ (nnz × 3)."""
+        """(row, col, value) triplets of fac·∂(−f)/∂q + fac_t·∂(−f)/∂q̇ (nnz × 3), without the
+        preloads' geometric terms."""
         c = ek.element_jacobian(q, qt, *self._args(), fac, fac_t, self._R, self._G, self._X, self._V, self._W,
                                 self._rows, self._cols, self._vals, 0)
         return np.column_stack((self._rows[:c], self._cols[:c], self._vals[:c]))
@@ -218,9 +250,54 @@ class TrainElement:
         mc.SetWithSparseMatrixCSR(self.n, self.n, self.jacobian_triplets(np.asarray(q), np.asarray(q_t), fODE2, fODE2_t))
         return mc
 
+    # --- state ---------------------------------------------------------------------------------
+    def state(self, configuration=exu.ConfigurationType.Current) -> tuple[np.ndarray, np.ndarray]:
+        """The element coordinates q and velocities q̇ in ``configuration``."""
+        sd = self.mbs.systemData
+        q = np.asarray(sd.GetODE2Coordinates(configuration=configuration))
+        qt = np.asarray(sd.GetODE2Coordinates_t(configuration=configuration))
+        i0 = self.mbs.GetNodeODE2Index(self.nodes[0])
+        return q[i0:i0 + self.n], qt[i0:i0 + self.n]
+
     def coordinates(self, body: int, configuration=exu.ConfigurationType.Current) -> np.ndarray:
         """The six slots of ``body`` (restrained ones 0) in ``configuration``."""
-        q = np.asarray(self.mbs.systemData.GetODE2Coordinates(configuration=configuration))
-        i0 = self.mbs.GetNodeODE2Index(self.node)
+        q, _ = self.state(configuration)
         d = self.dof[body]
-        return np.where(d >= 0, q[i0 + np.maximum(d, 0)], 0.0)
+        return np.where(d >= 0, q[np.maximum(d, 0)], 0.0)
+
+    # --- linearised mode -----------------------------------------------------------------------
+    def tangent(self, q: np.ndarray, qt: np.ndarray, h: float = 1e-7) -> tuple[np.ndarray, np.ndarray]:
+        """−∂f/∂q and −∂f/∂q̇ at (q, q̇) by central differences of the exact forces (dense n × n)."""
+        n = self.n
+        K, D = np.zeros((n, n)), np.zeros((n, n))
+        for j in range(n):
+            for M, which in ((K, 0), (D, 1)):
+                a, b = (q.copy(), qt.copy()), (q.copy(), qt.copy())
+                a[which][j] += h
+                b[which][j] -= h
+                M[:, j] = -(self.forces(*a).copy() - self.forces(*b)) / (2 * h)
+        return K, D
+
+    def linearise(self) -> None:
+        """Switch to the linearised mode about the current state (the static equilibrium)."""
+        q, qt = self.state()
+        K, D = self.tangent(q, qt)
+        scale = max(np.abs(K).max(), 1.0)
+        K[np.abs(K) < 1e-12 * scale] = 0.0
+        D[np.abs(D) < 1e-12 * max(np.abs(D).max(), 1.0)] = 0.0
+        self.K0, self.D0 = K, D
+        mbs = self.mbs
+        for name, M in (("stiffnessMatrix", K), ("dampingMatrix", D)):
+            r, c = np.nonzero(M)
+            mc = exu.MatrixContainer()
+            mc.SetWithSparseMatrixCSR(self.n, self.n, np.column_stack((r, c, M[r, c])))
+            mbs.SetObjectParameter(self.object, name, mc)
+        mbs.SetObjectParameter(self.object, "forceUserFunction", 0)
+        mbs.SetObjectParameter(self.object, "jacobianUserFunction", 0)
+        self.step()
+
+    def step(self) -> None:
+        """Set the force vector from the exact forces at the current state (the step start)."""
+        q, qt = self.state()
+        fv = self.forces(q, qt) + self.K0 @ q + self.D0 @ qt
+        self.mbs.SetObjectParameter(self.object, "forceVector", fv)
