@@ -31,7 +31,9 @@ from .contact_models.base import WheelRailModel
 from .feature import Feature
 from .moving_forces import LoadInfo, MovingForces
 from .outputs import outputs_of
-from .rail_contacts import ContactInfo, Irregularity, RailContacts
+from .contact_element import ContactElement
+from .rail_contacts import ContactInfo, ElementContact, Irregularity, RailContacts
+from .train_element import ElementBuilder, TrainElement, TrainElementStep
 from .solver_settings import SolverSettings
 from .track_geometry import TrackGeometry
 from .track_support import RigidSupport, TrackSupport
@@ -65,6 +67,10 @@ class Model:
     step_hook: Callable[[float], None] | None = None
     step_error: BaseException | None = None
     _guidance: dict[int, object] = field(default_factory=dict)
+    train: TrainElement | None = None               # all train bodies and suspensions
+    element: ContactElement | None = None           # all wheel–rail contact points
+    track_node: int | None = None                   # the moving track body's node (earthquakes)
+    stepper: TrainElementStep | None = None
 
     @property
     def contacts(self) -> list[ContactInfo]:
@@ -127,12 +133,14 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
     mbs = sc.AddSystem()
     fixed = mbs.AddObject(eii.ObjectGround(referencePosition=[0, 0, 0]))
     ground = fixed
+    track_node = None
     if ground_motion is not None:
         from bridges.seismic import drive_joint
         from exudyn.rigidBodyUtilities import RigidBodyInertia
         track = mbs.CreateRigidBody(inertia=RigidBodyInertia(mass=1.0, inertiaTensor=np.eye(3)),
                                     referencePosition=[0.0, 0.0, 0.0], returnDict=True, show=False)
         ground = track["bodyNumber"]
+        track_node = track["nodeNumber"]
         mg = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=fixed, localPosition=[0.0, 0.0, 0.0]))
         mt = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0]))
         joint = mbs.AddObject(eii.ObjectJointGeneric(markerNumbers=[mg, mt], constrainedAxes=[1] * 6,
@@ -151,20 +159,30 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
     support = RigidSupport(mbs, bridge, basis, ground)
     model = Model(sc, mbs, basis, bridge, ground, trains, laws, support,
                   RailContacts(mbs, trains, support, irregularity), MovingForces(mbs, trains, support, bridge),
-                  None, [], irregularity=irregularity, ground_motion=ground_motion)   # type: ignore[arg-type]
+                  None, [], irregularity=irregularity, ground_motion=ground_motion,   # type: ignore[arg-type]
+                  track_node=track_node)
     model.wheel_rail = cls(model)
     guided = model.wheel_rail if cls.name == "guidance" else model_class("guidance")(model)
     model.models = [model.wheel_rail] + ([guided] if guided is not model.wheel_rail else [])
-    builder = CarBuilder(mbs, ground, spin=spin)
+    if any(tr.profile.kind != "constant" for tr in trains):
+        raise NotImplementedError("speed profiles are not yet on the train element (moving-frame inertia)")
+    if cls.name not in ("guidance", "vertical"):
+        raise NotImplementedError(f"the '{cls.name}' wheel–rail model is not yet on the train element")
+    builder = ElementBuilder(spin=spin)
+    pending = []
     for ti, train in enumerate(trains):
         cars = _build_train(builder, model, train, tread)
         for ci, car in enumerate(cars):
             wr = model.wheel_rail if model.wheel_rail.applies_to(car) else guided
-            _add_contacts(model, wr, car, train, ti, ci)
+            pending.append(_setup_contacts(builder, model, wr, car, train, ti, ci))
             model.moving_forces.add_car(car, model.geometry(train.track), ti, ci)
         model.cars.append(cars)
-    model.features = [model.rail_contacts, *model.models, model.moving_forces,
-                      CarBodies([car for cars in model.cars for car in cars]), *outputs_of(model)]
+    contact_bodies = {cp.body for group in pending for cp, _ in group[1]}
+    model.train = TrainElement(mbs, builder.layout, contact_bodies)
+    _add_contacts(model, pending)
+    model.stepper = TrainElementStep(model.train)
+    model.features = [model.stepper, model.rail_contacts, *model.models, model.moving_forces,
+                      CarBodies([car for cars in model.cars for car in cars], model.stepper), *outputs_of(model)]
 
     def pre_step(mbs: exu.MainSystem, t: float) -> bool:
         try:
@@ -204,20 +222,56 @@ def _build_train(builder: CarBuilder, model: Model, train: Train, tread: str) ->
     return cars
 
 
-def _add_contacts(model: Model, wr: WheelRailModel, car: CarModel, train: Train, ti: int, ci: int) -> None:
-    """The rail contacts of ``car``'s contact points, set up by its wheel–rail model ``wr``."""
-    geom = model.geometry(train.track)
+@dataclass(frozen=True)
+class _Point:
+    body: int
+    local: tuple[float, float, float]
+
+
+def _setup_contacts(builder: ElementBuilder, model: Model, wr: WheelRailModel, car: CarModel, train: Train,
+                    ti: int, ci: int) -> tuple:
+    """The set-up of ``car``'s contact points by its wheel–rail model ``wr``; each contact with
+    its own longitudinal guidance gets it now (a spring to its reference position in the track
+    frame), before the train element is made."""
     setups = wr.setup(car, train)
-    added = []
+    lay = builder.layout
+    points = []
     for cp, st in zip(car.contacts, setups):
-        s0 = float(car.centre + cp.offset)
-        ground_marker, deck = model.support.rail_point(geom, cp.rail, s0)
-        rc = RailContact(model.mbs, ground_marker, deck, geom.rails[cp.rail], cp.marker, st.law, model.laws, s0,
-                         model.guidance(train), guide=st.guide, wheel_law=st.wheel_law, lateral_rest=st.lateral_rest)
-        info = ContactInfo(rc, cp, ti, ci, s0, geom, wr)
-        model.rail_contacts.add(info)
-        added.append(info)
-    wr.add_car(car, train, added)
+        pt = _Point(lay.point_body[cp.marker], lay.point_r[cp.marker])
+        if st.guide:
+            ref = np.array(lay.ref[pt.body]) + np.array(pt.local)
+            builder.spring(builder.frame_point(ref), cp.marker, (st.law.kx, 0.0, 0.0), (st.law.cx, 0.0, 0.0))
+        points.append((pt, st))
+    return (wr, points, car, train, ti, ci)
+
+
+def _add_contacts(model: Model, pending: list) -> None:
+    """The contact element of all contact points set up by :func:`_setup_contacts`."""
+    rows = [(pt, st) for group in pending for pt, st in group[1]]
+    bodies = np.array([pt.body for pt, _ in rows], int)
+    local = np.array([pt.local for pt, _ in rows], float).reshape(-1, 3)
+    hertz = np.array([st.law.kind == "hertz" for _, st in rows], bool)
+    k = np.array([st.law.vectors()[0] for _, st in rows], float).reshape(-1, 3)
+    c = np.array([st.law.vectors()[1] for _, st in rows], float).reshape(-1, 3)
+    bridge = model.bridge
+    track_node = model.track_node
+    model.element = ContactElement(model.mbs, model.train, bodies, local, hertz, k, c, basis=model.basis,
+                                   modal_node=bridge.modal_node if bridge is not None else None,
+                                   track_node=track_node,
+                                   frame_node=bridge.frame_node if (bridge is not None and model.ground_motion is not None) else None)
+    model.rail_contacts.element = model.element
+    i = 0
+    for wr, points, car, train, ti, ci in pending:
+        geom = model.geometry(train.track)
+        added = []
+        for cp, (pt, st) in zip(car.contacts, points):
+            s0 = float(car.centre + cp.offset)
+            ec = ElementContact(st.law, i, geom.rails[cp.rail], st.lateral_rest, st.wheel_law, s0)
+            info = ContactInfo(ec, cp, ti, ci, s0, geom, wr)
+            model.rail_contacts.add(info)
+            added.append(info)
+            i += 1
+        wr.add_car(car, train, added)
 
 
 #: most static solutions repeated until the explicit contact state no longer changes
@@ -260,9 +314,7 @@ def static_equilibrium(model: Model, settings: exu.SimulationSettings | None = N
         if _static_positions(model) == segments:
             break
     q = np.array(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Current))
-    for car in (c for cars in model.cars for c in cars):
-        for j in car.spin_locks:
-            mbs.SetObjectParameter(j, "activeConnector", False)
+    model.train.linearise()
     _store_initial(mbs, q, np.array(v0))
     mbs.Assemble()
     model.laws.clock.SetValue(1.0)
@@ -280,10 +332,9 @@ def unsettled(model: Model) -> str:
         q = np.array(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Current))
         q0 = np.array(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial))
         free = []
-        for c in model.contacts:
-            rc = c.contact
-            lift = float(mbs.GetObjectOutput(rc.active_connector, exu.OutputVariableType.Displacement,
-                                             configuration=exu.ConfigurationType.Current)[2])
+        model.element.evaluate()
+        for i, c in enumerate(model.contacts):
+            lift = model.rail_contacts.lift(i)
             if lift > 0 or not np.isfinite(lift):
                 free.append(f"{c.point.label} ({1e3 * lift:.1f} mm above the rail)")
     except (RuntimeError, ValueError) as exc:       # no consistent state to look at
@@ -292,7 +343,9 @@ def unsettled(model: Model) -> str:
         more = f" and {len(free) - 3} more" if len(free) > 3 else ""
         return (f"likely cause: wheel(s) not touching the rail, no contact stiffness: {', '.join(free[:3])}{more}"
                 " — check the vehicle's static wheel loads and start position")
-    moved = [(float(np.linalg.norm((q - q0)[mbs.GetNodeODE2Index(b.node):][:3])), b.name) for b in model.bodies]
+    tr = model.train
+    moved = [(float(np.linalg.norm([(q - q0)[i] for i in (tr.global_index(b.body, s) for s in range(3)) if i >= 0])), b.name)
+             for b in model.bodies]
     if not moved:
         return "likely cause: the bridge (no train body moved)"
     d, name = max(moved)
@@ -339,7 +392,7 @@ def _prepenetrate(model: Model) -> None:
             delta = wheel_load / law.stiffness
         kind = kind_of(v.kind)
         for b in car.bodies:
-            q[mbs.GetNodeODE2Index(b.node) + 2] -= kind.static_settlement(v, b, delta)
+            q[model.train.global_index(b.body, 2)] -= kind.static_settlement(v, b, delta)
     for m in model.models:
         m.prepenetrate(q)
     _store_initial(mbs, q, qdot)

@@ -14,29 +14,16 @@ from .vehicle_kinds import CarModel
 class CarBodies(Feature):
     """The car bodies of all cars (a car without one, e.g. a moving force, gives zeros)."""
 
-    def __init__(self, cars: list[CarModel]) -> None:
+    def __init__(self, cars: list[CarModel], stepper) -> None:
         self.cars = cars
-        self._sensors: list[int | None] = []
-
-    def add_sensors(self, mbs: exu.MainSystem) -> None:
-        kind = exu.OutputVariableType.Acceleration
-        self._sensors = []
-        for car in self.cars:
-            b = car.car_body
-            if b is None:
-                self._sensors.append(None)
-            elif b.rigid:
-                self._sensors.append(mbs.AddSensor(eii.SensorBody(bodyNumber=b.body, outputVariableType=kind,
-                                                                  storeInternal=True)))
-            else:
-                self._sensors.append(mbs.AddSensor(eii.SensorNode(nodeNumber=b.node, outputVariableType=kind,
-                                                                  storeInternal=True)))
+        self.stepper = stepper        # the train element's per-step histories
 
     def collect(self, raw: RawHistories, rows: Rows) -> None:
         nt = len(raw.t)
         raw.cars = tuple(car.name for car in self.cars)
-        raw.car_acc = (np.stack([rows(k) if k is not None else np.zeros((nt, 3)) for k in self._sensors], axis=1)
-                       if self._sensors else np.zeros((nt, 0, 3)))
+        raw.car_acc = (np.stack([self.stepper.body_rows(car.car_body.body, raw.t) if car.car_body is not None
+                                 else np.zeros((nt, 3)) for car in self.cars], axis=1)
+                       if self.cars else np.zeros((nt, 0, 3)))
 
     @staticmethod
     def acceleration(mbs: exu.MainSystem, car: CarModel) -> np.ndarray:

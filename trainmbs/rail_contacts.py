@@ -33,6 +33,25 @@ Irregularity = Callable[[int, int, np.ndarray], tuple[np.ndarray, np.ndarray, np
 
 
 @dataclass
+class ElementContact:
+    """One contact point of the contact element (``trainmbs.contact_element``): its normal law,
+    index in the element, rail line, the marker's lateral rest position relative to its rail [m]
+    and the state last set per step (position s [m], irregularities r, ry [m], lateral rate [m/s],
+    on the deck or not)."""
+
+    law: object
+    index: int
+    line: object
+    lateral_rest: float = 0.0
+    wheel_law: object | None = None
+    s: float = 0.0
+    r: float = 0.0
+    ry: float = 0.0
+    ry_rate: float = 0.0
+    on_bridge: bool = False
+
+
+@dataclass
 class ContactInfo:
     """A contact of a train: its :class:`RailContact`, the car point, the train and car index, the
     contact's position s along its track at t = 0 [m], its track geometry and the wheel–rail model
@@ -67,12 +86,17 @@ class RailContacts(Feature):
         self._groups: list = []
         self._s0 = self._train = None
         self.dy: np.ndarray | None = None      # lateral wheel–rail displacement histories [m] of the last collect
-        self._sensors: list = []
+        self.element = None                    # the ContactElement, set by the assembly
+        self._state = np.zeros((0, 5))         # per contact: s, r, ry, ry rate, on the deck
+        self._rec_t: list[float] = []
+        self._rec_f: list[np.ndarray] = []
+        self._rec_d: list[np.ndarray] = []
 
     def add(self, contact: ContactInfo) -> int:
         """Add a contact; returns its index."""
         self.contacts.append(contact)
         self._groups = []
+        self._state = np.zeros((len(self.contacts), 5))
         return len(self.contacts) - 1
 
     # --- positions -----------------------------------------------------------------------------
@@ -103,82 +127,82 @@ class RailContacts(Feature):
     # --- per step ------------------------------------------------------------------------------
     def update(self, t: float, static: bool) -> None:
         """Put every contact point where it is at time t [s] (t = 0 during static solutions), with
-        the rail irregularity in the contact offset and the convective rail velocities."""
+        the rail irregularity in the contact offset and the convective rail velocities (vectorised
+        per rail line, into the contact element's arrays); during the run, first record the
+        contacts at the state the step starts from (the last converged one)."""
+        el = self.element
+        if not static:
+            self.record()
         if not self._groups:
             groups: dict[tuple[int, int], list[int]] = {}
             for i, c in enumerate(self.contacts):
                 groups.setdefault((c.track.index, c.rail), []).append(i)
-            self._groups = [(self.contacts[idx[0]].track, rail, np.array(idx), [self.contacts[i].contact for i in idx])
-                            for (_, rail), idx in groups.items()]
+            self._groups = []
+            for (_, rail), idx in groups.items():
+                track = self.contacts[idx[0]].track
+                anchor = np.array(track.approach_anchor(rail), float)
+                rest = np.array([self.contacts[i].contact.lateral_rest for i in idx])
+                radius = np.array([self.contacts[i].contact.law.radius for i in idx])
+                self._groups.append((track, rail, np.array(idx), anchor, rest, radius))
         s_c = self.positions(t)
         sdot = self.speeds(t) if not static else np.zeros(len(s_c))
         self.support.begin_step(static)
-        for track, rail, idx, contacts in self._groups:
+        for track, rail, idx, anchor, rest, radius in self._groups:
             s = s_c[idx]
             if self.irregularity is not None:
-                r, dr, ry, dry = self.irregularity(track.index, rail, s)
+                r, dr, ry, dry = (np.asarray(x, float) for x in self.irregularity(track.index, rail, s))
             else:
                 r = dr = ry = dry = np.zeros(len(idx))
             sd = sdot[idx]
-            sl, rl, ryl = s.tolist(), np.asarray(r, float).tolist(), np.asarray(ry, float).tolist()
             nodes, weights, on, slope_y, slope_z = self.support.locate(track.rails[rail], s)
-            if on is not None:
-                if slope_z is not None:
-                    cz = (sd * (slope_z + dr)).tolist()
-                    cy = (sd * (slope_y + dry)).tolist()
-                else:
-                    cz, cy = (sd * dr).tolist(), (sd * dry).tolist()
-                nodes, weights, on = nodes.tolist(), weights.tolist(), on.tolist()
-                for k, c in enumerate(contacts):
-                    c.ry_rate = float(sd[k] * dry[k])
-                    if on[k]:
-                        c.apply(True, nodes[k], weights[k], sl[k], rl[k], ryl[k])
-                        c.set_convective(cy[k], cz[k])
-                    else:
-                        c.apply(False, None, None, sl[k], rl[k], ryl[k])
-                        c.set_convective(float(sd[k] * dry[k]), float(sd[k] * dr[k]))
-            else:
-                cz, cy = (sd * dr).tolist(), (sd * dry).tolist()
-                for k, c in enumerate(contacts):
-                    c.ry_rate = cy[k]
-                    c.apply(False, None, None, sl[k], rl[k], ryl[k])
-                    c.set_convective(cy[k], cz[k])
+            cy, cz = sd * dry, sd * dr
+            if on is not None and slope_z is not None:
+                cy = np.where(on, sd * (slope_y + dry), cy)
+                cz = np.where(on, sd * (slope_z + dr), cz)
+            if on is None:
+                on = np.zeros(len(idx), bool)
+            offset = np.column_stack((np.zeros(len(idx)), rest + ry, radius + r))
+            el.place(idx, on, nodes, weights, anchor, offset, np.column_stack((cy, cz)))
+            self._state[idx] = np.column_stack((s, r, ry, sd * dry, on))
+
+    def record(self, final: bool = False) -> None:
+        """Store the contacts' forces and displacements at the current (converged) state, at the
+        time of that state (in a PreStep: the start of the step; ``final``: after the solve)."""
+        el = self.element
+        el.evaluate()
+        sd = self.mbs.systemData
+        t = float(sd.GetTime() if final else sd.GetTime(exu.ConfigurationType.StartOfStep))
+        if self._rec_t and t <= self._rec_t[-1]:
+            # a step retried with a smaller size starts from the same state again
+            while self._rec_t and t <= self._rec_t[-1]:
+                self._rec_t.pop(), self._rec_f.pop(), self._rec_d.pop()
+        self._rec_t.append(t)
+        self._rec_f.append(el.force.copy())
+        self._rec_d.append(el.disp.copy())
+
+    def lift(self, i: int) -> float:
+        """Vertical connector displacement [m] of contact i at the last evaluation."""
+        return float(self.element.disp[i, 2])
 
     # --- histories -----------------------------------------------------------------------------
-    def add_sensors(self, mbs: exu.MainSystem) -> None:
-        def sensor(k: int, kind: exu.OutputVariableType) -> int:
-            return mbs.AddSensor(eii.SensorObject(objectNumber=k, outputVariableType=kind, storeInternal=True))
-        self._sensors = []
-        for c in self.contacts:
-            # undamped Hertz contacts: the force follows from the gap (same law as the compiled one),
-            # so only displacements are stored; damped or linear laws also store the forces
-            law = c.contact.law
-            need_force = law.kind != "hertz" or law.cz > 0 or c.model.stores_forces
-            forces = [sensor(k, exu.OutputVariableType.Force) for k in c.contact.connectors] if need_force else None
-            disp = [sensor(k, exu.OutputVariableType.Displacement) for k in c.contact.connectors]
-            self._sensors.append((forces, disp))
-
     def collect(self, raw: RawHistories, rows: Rows) -> None:
         t = raw.t
         n = len(self.contacts)
-        raw.Q, raw.gap, raw.Y = np.zeros((len(t), n)), np.zeros((len(t), n)), np.zeros((len(t), n))
         raw.s = self.positions_array(t)
         raw.contacts = tuple(c.point.label for c in self.contacts)
         raw.tracks = np.array([c.track.index for c in self.contacts], int)
         raw.rails = np.array([c.rail for c in self.contacts], int)
-        self.dy = np.zeros((len(t), n))
-        steps = np.arange(len(t))
-        for i, ((fs, ds), c) in enumerate(zip(self._sensors, self.contacts)):
-            # which connector was active: the bridge one while the point is on the bridge
-            active = c.track.on_bridge(c.rail, raw.s[:, i]).astype(int) if len(ds) == 2 else np.zeros(len(t), int)
-            disp = [rows(k) for k in ds]
-            dz = np.stack([d[:, 2] for d in disp], axis=1)[steps, active]
-            dy = np.stack([d[:, 1] for d in disp], axis=1)[steps, active]
-            self.dy[:, i] = dy
-            raw.gap[:, i] = c.model.wheel_lift(c, dy, dz)
-            force = None if fs is None else sum(rows(k) for k in fs)
-            raw.Y[:, i] = c.model.lateral_force(c, dy, force)
-            if force is None:
-                raw.Q[:, i] = c.contact.law.stiffness * np.clip(-dz, 0.0, None) ** 1.5
-            else:
-                raw.Q[:, i] = -force[:, 2]
+        self.record(final=True)
+        rt = np.array(self._rec_t)
+        k = np.clip(np.searchsorted(rt, t - 1e-9), 0, max(len(rt) - 1, 0))
+        ok = (len(rt) > 0) & (np.abs(rt[k] - t) < 1e-7) if len(rt) else np.zeros(len(t), bool)
+        F = np.array(self._rec_f).reshape(-1, n, 3)[k] if len(rt) else np.zeros((len(t), n, 3))
+        D = np.array(self._rec_d).reshape(-1, n, 3)[k] if len(rt) else np.zeros((len(t), n, 3))
+        F[~ok] = np.nan
+        D[~ok] = np.nan
+        raw.Q, raw.gap, raw.Y = np.zeros((len(t), n)), np.zeros((len(t), n)), np.zeros((len(t), n))
+        self.dy = D[:, :, 1].copy()
+        for i, c in enumerate(self.contacts):
+            raw.gap[:, i] = c.model.wheel_lift(c, D[:, i, 1], D[:, i, 2])
+            raw.Y[:, i] = c.model.lateral_force(c, D[:, i, 1], F[:, i])
+            raw.Q[:, i] = -F[:, i, 2]

@@ -22,6 +22,7 @@ import numpy as np
 
 from . import element_kernel as ek
 from .car_builder import MAXWELL_NODE_MASS, CarBuilder
+from .feature import Feature
 from .vehicle_kinds import GRAVITY, BodyInfo, CarModel, Role
 
 #: coordinate slots of a body: u_x, u_y, u_z, φ, θ, ψ
@@ -128,8 +129,9 @@ class ElementBuilder(CarBuilder):
 class TrainElement:
     """The Exudyn nodes and object of a recorded :class:`ElementLayout` in ``mbs``.
 
-    Coordinates: one node for the car bodies, bogies and Maxwell nodes, one for the wheelsets (so
-    that a contact element sees the wheelsets' coordinates only). Two modes:
+    Coordinates: one node for the car bodies, bogies and Maxwell nodes, one for the bodies that
+    carry contact points (``contact_bodies``, default the wheelsets), so that the contact element
+    sees their coordinates only. Two modes:
 
     * exact (static solutions): the kernel is the object's force user function, with the analytic
       Jacobian;
@@ -141,12 +143,14 @@ class TrainElement:
       (geometric stiffness changes times a step's increment), with no Python call per residual.
     """
 
-    def __init__(self, mbs: exu.MainSystem, layout: ElementLayout, gravity: float = GRAVITY) -> None:
+    def __init__(self, mbs: exu.MainSystem, layout: ElementLayout, contact_bodies=None, gravity: float = GRAVITY) -> None:
         L = layout
         nb = len(L.mass)
         dof = -np.ones((nb, SLOTS), np.int64)
         n = 0
-        wheelset = L.wheelset
+        # the bodies that carry contact points (wheelsets, the wheels of sprung masses, …) form the
+        # second node: the contact element sees those coordinates only
+        wheelset = L.wheelset if contact_bodies is None else [b in set(contact_bodies) for b in range(nb)]
         for group in (False, True):          # bodies first, wheelsets after
             for b in range(nb):
                 if wheelset[b] != group:
@@ -201,7 +205,7 @@ class TrainElement:
         self.K0 = self.D0 = None
         self.mbs = mbs
         self.nodes = []
-        for name, k in (("train bodies", self.n_bodies), ("wheelsets", self.n_wheelsets)):
+        for name, k in (("train bodies", self.n_bodies), ("contact bodies", self.n_wheelsets)):
             if k:
                 self.nodes.append(mbs.AddNode(eii.NodeGenericODE2(
                     name=name, numberOfODE2Coordinates=k, referenceCoordinates=[0.0] * k,
@@ -219,6 +223,14 @@ class TrainElement:
             node, j = self.node_coordinate(int(i))
             m = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=node, coordinate=j))
             mbs.AddLoad(eii.LoadCoordinate(markerNumber=m, load=float(gravity_force[i])))
+
+    def global_index(self, body: int, slot: int) -> int:
+        """Index of ``body``'s ``slot`` in the system's ODE2 coordinates (−1: restrained)."""
+        i = int(self.dof[body, slot])
+        if i < 0:
+            return -1
+        node, j = self.node_coordinate(i)
+        return self.mbs.GetNodeODE2Index(node) + j
 
     def node_coordinate(self, i: int) -> tuple[int, int]:
         """(node, coordinate in the node) of element coordinate i."""
@@ -301,3 +313,53 @@ class TrainElement:
         q, qt = self.state()
         fv = self.forces(q, qt) + self.K0 @ q + self.D0 @ qt
         self.mbs.SetObjectParameter(self.object, "forceVector", fv)
+
+
+class TrainElementStep(Feature):
+    """The train element's per-step work as a run feature (``trainmbs.feature``): the force vector
+    of the linearised mode from the state the step starts at, and the element's coordinate and
+    acceleration histories at each converged state (the car-body and bogie outputs read them)."""
+
+    def __init__(self, train: TrainElement) -> None:
+        self.train = train
+        self.t: list[float] = []
+        self.q: list[np.ndarray] = []
+        self.qdd: list[np.ndarray] = []
+
+    def update(self, t: float, static: bool) -> None:
+        if static or self.train.K0 is None:
+            return
+        self.record()
+        self.train.step()
+
+    def record(self, final: bool = False) -> None:
+        """Store the element's coordinates and accelerations now, at the state's time (in a
+        PreStep: the start of the step; ``final``: after the solve)."""
+        el = self.train
+        sd = el.mbs.systemData
+        tt = float(sd.GetTime() if final else sd.GetTime(exu.ConfigurationType.StartOfStep))
+        while self.t and tt <= self.t[-1]:       # a retried step starts from the same state
+            self.t.pop(), self.q.pop(), self.qdd.pop()
+        i0 = el.mbs.GetNodeODE2Index(el.nodes[0])
+        self.t.append(tt)
+        self.q.append(np.asarray(sd.GetODE2Coordinates())[i0:i0 + el.n].copy())
+        self.qdd.append(np.asarray(sd.GetODE2Coordinates_tt())[i0:i0 + el.n].copy())
+
+    def rows(self, t: np.ndarray, which: str = "qdd") -> np.ndarray:
+        """The recorded ``which`` ("q" or "qdd") on the time grid t [s] (nt × n; NaN where no
+        state was recorded)."""
+        if not self.t or self.t[-1] < float(self.train.mbs.systemData.GetTime()):
+            self.record(final=True)
+        rt = np.array(self.t)
+        data = np.array(getattr(self, which))
+        k = np.clip(np.searchsorted(rt, np.asarray(t) - 1e-9), 0, len(rt) - 1)
+        out = data[k]
+        out[np.abs(rt[k] - t) > 1e-7] = np.nan
+        return out
+
+    def body_rows(self, body: int, t: np.ndarray, which: str = "qdd") -> np.ndarray:
+        """(x, y, z) of ``body``'s recorded ``which`` on the grid t [s] (restrained slots 0)."""
+        d = self.train.dof[body, :3]
+        r = self.rows(t, which)
+        return np.column_stack([r[:, i] if i >= 0 else np.zeros(len(t)) for i in d])
+

@@ -80,15 +80,18 @@ class WheelRailModel(Feature):
 
     def check(self, t: float, step: int) -> None:
         """A wheel lifted above the run's derailment limit [m] ends the run (every
-        LIFT_CHECK_EVERY steps, from the active connector's vertical displacement)."""
+        LIFT_CHECK_EVERY steps, from the contacts' vertical displacement at the step start)."""
         if step % LIFT_CHECK_EVERY or not self.contacts:
             return
-        mbs, limit = self.model.mbs, self.model.derailment_lift
-        for c in self.contacts:
-            lift = mbs.GetObjectOutput(c.contact.active_connector, exu.OutputVariableType.Displacement)[2]
-            if lift > limit:
-                raise Derailment(f"{c.point.label} lifted {1e3 * lift:.1f} mm at t = {t:.3f} s",
-                                 dict(time=float(t), contact=c.point.label, lift=float(lift)))
+        limit = self.model.derailment_lift
+        if not hasattr(self, "_idx"):
+            self._idx = np.array([c.contact.index for c in self.contacts], int)
+        lifts = self.model.element.disp[self._idx, 2]
+        k = int(np.argmax(lifts))
+        if lifts[k] > limit:
+            c, lift = self.contacts[k], float(lifts[k])
+            raise Derailment(f"{c.point.label} lifted {1e3 * lift:.1f} mm at t = {t:.3f} s",
+                             dict(time=float(t), contact=c.point.label, lift=lift))
 
     def static_positions(self) -> list:
         """State the static solution is repeated until it no longer changes (explicit contact

@@ -21,14 +21,13 @@ class BogieAcceleration(Output):
 
     def add_sensors(self, mbs: exu.MainSystem) -> None:
         self.bogies = [b for b in self.model.bodies if b.role is Role.BOGIE]
-        self._sensors = [mbs.AddSensor(eii.SensorBody(bodyNumber=b.body, outputVariableType=exu.OutputVariableType.Acceleration,
-                                                      storeInternal=True)) for b in self.bogies]
 
     def collect(self, raw: RawHistories, rows: Rows) -> None:
         if not self.bogies:
             return
+        acc = [self.model.stepper.body_rows(b.body, raw.t) for b in self.bogies]
         raw.outputs[self.name] = OutputHistory(
-            ("time", "bogie", "axis"), np.stack([rows(k) for k in self._sensors], axis=1), "m/s²",
+            ("time", "bogie", "axis"), np.stack(acc, axis=1), "m/s²",
             "bogie-frame acceleration at the CoG", {"bogie": [b.name for b in self.bogies], "axis": ["x", "y", "z"]})
 
     @classmethod

@@ -1,0 +1,146 @@
+"""The contact element: every wheel–rail contact point of a run as one Exudyn ObjectGenericODE2 over
+the contact bodies' node of the train element, the bridge's modal node and (earthquakes) the
+track body and bridge frame nodes, evaluated by ``trainmbs.contact_kernel`` in one Python call per
+residual, with its sparse analytic Jacobian.
+
+Per step (:meth:`ContactElement.place`) the caller sets, vectorised over contacts, where each
+rail point is (on the deck: three mesh points and weights; else the approach anchor), the
+connector offsets (irregularities, lateral rest position, wheel radius) and the convective rail
+velocities. After each step :meth:`record` stores the contacts' forces and displacements at the
+converged state (the histories read those; no sensor evaluates a law again).
+"""
+from __future__ import annotations
+
+import exudyn as exu
+import exudyn.itemInterface as eii
+import numpy as np
+
+from . import contact_kernel as ck
+from .train_element import TrainElement
+
+
+class ContactElement:
+    """Contacts on bodies of ``train`` (a :class:`TrainElement`): body index, local point [m] and
+    law (``hertz`` flags, stiffness k (3) [N/m or N/m^1.5], damping c (3) [N·s/m]) per contact;
+    ``basis`` the bridge's modal basis (None: no bridge) with ``modal_node``; ``track_node`` and
+    ``frame_node``: rigid nodes whose translations move the approach anchors and the deck."""
+
+    def __init__(self, mbs: exu.MainSystem, train: TrainElement, body: np.ndarray, point: np.ndarray,
+                 hertz: np.ndarray, k: np.ndarray, c: np.ndarray, basis=None, modal_node: int | None = None,
+                 track_node: int | None = None, frame_node: int | None = None) -> None:
+        self.mbs, self.train = mbs, train
+        nb0 = train.n_bodies
+        bodies = sorted(set(int(b) for b in body))
+        self._row = {b: i for i, b in enumerate(bodies)}
+        self.dof = np.where(train.dof[bodies] >= 0, train.dof[bodies] - nb0, -1).astype(np.int64).reshape(-1, 6)
+        assert np.all(train.dof[bodies][train.dof[bodies] >= 0] >= nb0), "contact bodies must be in the contact node"
+        self.ref = train.ref[bodies].copy()
+        self.body = np.array([self._row[int(b)] for b in body], np.int64)
+        self.r = np.asarray(point, float).reshape(-1, 3)
+        n = len(self.body)
+        self.n_contacts = n
+        self.hertz = np.asarray(hertz, np.bool_)
+        self.k = np.asarray(k, float).reshape(-1, 3)
+        self.c = np.asarray(c, float).reshape(-1, 3)
+        self.on = np.zeros(n, np.bool_)
+        self.nodes = np.zeros((n, 3), np.int64)
+        self.w = np.zeros((n, 3))
+        self.pref = np.zeros((n, 3))
+        self.off = np.zeros((n, 3))
+        self.conv = np.zeros((n, 2))
+        self.force = np.zeros((n, 3))
+        self.disp = np.zeros((n, 3))
+        nodes = [train.wheelset_node]
+        nw = train.n_wheelsets
+        self.m0, self.nm = nw, 0
+        if basis is not None:
+            self.nm = basis.n_modes
+            nodes.append(modal_node)
+            self.shapes = np.ascontiguousarray(np.asarray(basis.shapes, float).reshape(-1, 3, self.nm))
+            self.points = np.asarray(basis.points, float).reshape(-1, 3)
+        else:
+            self.shapes = np.zeros((1, 3, 1))
+            self.points = np.zeros((1, 3))
+        size = nw + self.nm
+        self.t0 = self.f0 = -1
+        if track_node is not None:
+            self.t0 = size
+            nodes.append(track_node)
+            size += 7
+        if frame_node is not None and basis is not None:
+            self.f0 = size
+            nodes.append(frame_node)
+            size += 7
+        self.size = size
+        nbs = len(bodies)
+        self._R, self._G = np.zeros((nbs, 3, 3)), np.zeros((nbs, 3, 3))
+        self._X, self._V, self._W = np.zeros((nbs, 3)), np.zeros((nbs, 3)), np.zeros((nbs, 3))
+        self._f = np.zeros(size)
+        cap = n * (2 * 6 + self.nm + 3) ** 2 + 16
+        self._rows, self._cols, self._vals = np.zeros(cap, np.int64), np.zeros(cap, np.int64), np.zeros(cap)
+        self.object = mbs.AddObject(eii.ObjectGenericODE2(
+            name="contacts", nodeNumbers=nodes, forceUserFunction=self._force, jacobianUserFunction=self._jacobian,
+            visualization=eii.VObjectGenericODE2(show=False)))
+
+    # --- per step ------------------------------------------------------------------------------
+    def place(self, idx: np.ndarray, on: np.ndarray, nodes: np.ndarray | None, weights: np.ndarray | None,
+              anchor: np.ndarray, offset: np.ndarray, conv: np.ndarray) -> None:
+        """Contacts ``idx``: on the deck (``on``) at mesh points ``nodes`` with ``weights`` (m × 3),
+        else at the approach ``anchor`` (3, reference position on the track body); connector
+        ``offset`` (m × 3) [m] and convective rail velocities ``conv`` (m × 2: y, z) [m/s]."""
+        self.on[idx] = on
+        if nodes is not None:
+            self.nodes[idx] = nodes
+            self.w[idx] = np.where(on[:, None], weights, 0.0)
+            deck = np.einsum("mk,mkj->mj", self.w[idx], self.points[self.nodes[idx]])
+            self.pref[idx] = np.where(on[:, None], deck, anchor)
+        else:
+            self.pref[idx] = anchor
+        self.off[idx] = offset
+        self.conv[idx] = conv
+
+    def _args(self):
+        return (self.dof, self.ref, self.body, self.r, self.on, self.nodes, self.w, self.pref, self.off, self.conv,
+                self.k, self.c, self.hertz, self.shapes, self.m0, self.nm, self.t0, self.f0)
+
+    def forces(self, q: np.ndarray, qt: np.ndarray) -> np.ndarray:
+        """Generalised forces at the element's coordinates q, q̇ (work array); fills force, disp."""
+        f = self._f
+        f[:] = 0.0
+        ck.contact_forces(q, qt, *self._args(), self._R, self._G, self._X, self._V, self._W, f, self.force, self.disp)
+        return f
+
+    def _force(self, mbs, t, itemNumber, q, q_t):
+        n = self.size
+        return self.forces(np.fromiter(q, np.float64, n), np.fromiter(q_t, np.float64, n))
+
+    def _jacobian(self, mbs, t, itemNumber, q, q_t, fODE2, fODE2_t):
+        n = self.size
+        c = ck.contact_jacobian(np.fromiter(q, np.float64, n), np.fromiter(q_t, np.float64, n), *self._args(),
+                                fODE2, fODE2_t, self._R, self._G, self._X, self._V, self._W,
+                                self._rows, self._cols, self._vals, 0)
+        mc = exu.MatrixContainer()
+        mc.SetWithSparseMatrixCSR(n, n, np.column_stack((self._rows[:c], self._cols[:c], self._vals[:c])))
+        return mc
+
+    def state(self, configuration=exu.ConfigurationType.Current) -> tuple[np.ndarray, np.ndarray]:
+        """The element's coordinates and velocities in ``configuration``."""
+        sd, mbs = self.mbs.systemData, self.mbs
+        q = np.asarray(sd.GetODE2Coordinates(configuration=configuration))
+        qt = np.asarray(sd.GetODE2Coordinates_t(configuration=configuration))
+        idx = self._global_index()
+        return q[idx], qt[idx]
+
+    def _global_index(self) -> np.ndarray:
+        if not hasattr(self, "_gidx"):
+            mbs = self.mbs
+            parts = []
+            for nd in mbs.GetObject(self.object)["nodeNumbers"]:
+                i0 = mbs.GetNodeODE2Index(nd)
+                parts.append(np.arange(i0, i0 + len(mbs.GetNode(nd)["referenceCoordinates"])))
+            self._gidx = np.concatenate(parts)
+        return self._gidx
+
+    def evaluate(self, configuration=exu.ConfigurationType.Current) -> None:
+        """Evaluate the contacts at the system state (fills force, disp)."""
+        self.forces(*self.state(configuration))

@@ -1,0 +1,202 @@
+"""Compiled kernel of the contact element (``trainmbs.contact_element``): every wheel–rail contact
+point of a run in one call per residual — the normal law (Hertz with separation, or a linear
+spring unit), the lateral guidance and the coupling to the deck's modes or to the approach track.
+
+Conventions are those of the Exudyn connector each contact used to be (``trainmbs.contact``):
+d = p_wheel − p_rail − offset, f = (0, k_y·d_y + c_y·(v_y − conv_y), f_z) with the Hertz
+f_z = −C_H·δ^{3/2} + c_z·(v_z − conv_z) for δ = −d_z > 0 (else 0) or the linear
+f_z = k_z·d_z + c_z·(v_z − conv_z); +f acts on the rail point, −f on the wheel point. The rail
+point on the deck is the quadratic interpolation of three mesh points (weights w_k): position
+Σ w_k (x_k + Φ_k q) plus the frame's translation, velocity Σ w_k Φ_k q̇ (material; the convective
+rates come in ``conv``); its generalised modal force is Σ w_k Φ_kᵀ f. Off the deck the rail point
+is the approach anchor on the track body.
+"""
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from .element_kernel import body_states, point_jacobian, point_state
+
+
+@nb.njit(cache=True)
+def _rail_state(i, q, qt, on, nodes, w, pref, shapes, m0, nm, t0, f0, p, v):
+    """Position p and velocity v of contact i's rail point."""
+    for k in range(3):
+        p[k] = pref[i, k]
+        v[k] = 0.0
+    if on[i]:
+        for j in range(3):
+            wj = w[i, j]
+            if wj == 0.0:
+                continue
+            nd = nodes[i, j]
+            for k in range(3):
+                u = 0.0
+                ut = 0.0
+                for m in range(nm):
+                    u += shapes[nd, k, m] * q[m0 + m]
+                    ut += shapes[nd, k, m] * qt[m0 + m]
+                p[k] += wj * u
+                v[k] += wj * ut
+        if f0 >= 0:
+            for k in range(3):
+                p[k] += q[f0 + k]
+                v[k] += qt[f0 + k]
+    elif t0 >= 0:
+        for k in range(3):
+            p[k] += q[t0 + k]
+            v[k] += qt[t0 + k]
+
+
+@nb.njit(cache=True)
+def _law(i, d, dv, k, c, conv, hertz, F):
+    """Connector force F (3) of contact i for d, relative velocity dv; returns ∂f_z/∂d_z."""
+    F[0] = 0.0
+    F[1] = k[i, 1] * d[1] + c[i, 1] * (dv[1] - conv[i, 0])
+    if hertz[i]:
+        pen = -d[2]
+        if pen > 0.0:
+            F[2] = -k[i, 2] * pen ** 1.5 + c[i, 2] * (dv[2] - conv[i, 1])
+            return 1.5 * k[i, 2] * np.sqrt(pen)
+        F[2] = 0.0
+        return 0.0
+    F[2] = k[i, 2] * d[2] + c[i, 2] * (dv[2] - conv[i, 1])
+    return k[i, 2]
+
+
+@nb.njit(cache=True)
+def contact_forces(q, qt, dof, ref, body, r, on, nodes, w, pref, off, conv, k, c, hertz, shapes, m0, nm, t0, f0,
+                   R, G, X, V, W, f, force, disp):
+    """Generalised forces (added to f) of all contacts; each contact's connector force and
+    displacement are written to ``force``, ``disp`` (n × 3)."""
+    body_states(q, qt, dof, ref, R, G, X, V, W)
+    pw = np.zeros(3)
+    vw = np.zeros(3)
+    rr = np.zeros(3)
+    pr = np.zeros(3)
+    vr = np.zeros(3)
+    zero = np.zeros(3)
+    d = np.zeros(3)
+    dv = np.zeros(3)
+    F = np.zeros(3)
+    for i in range(body.shape[0]):
+        b = body[i]
+        point_state(b, r[i], R, X, V, W, zero, zero, pw, vw, rr)
+        _rail_state(i, q, qt, on, nodes, w, pref, shapes, m0, nm, t0, f0, pr, vr)
+        for j in range(3):
+            d[j] = pw[j] - pr[j] - off[i, j]
+            dv[j] = vw[j] - vr[j]
+        _law(i, d, dv, k, c, conv, hertz, F)
+        for j in range(3):
+            force[i, j] = F[j]
+            disp[i, j] = d[j]
+        # −F on the wheel point
+        for j in range(3):
+            jj = dof[b, j]
+            if jj >= 0:
+                f[jj] -= F[j]
+        M0 = rr[1] * F[2] - rr[2] * F[1]
+        M1 = rr[2] * F[0] - rr[0] * F[2]
+        M2 = rr[0] * F[1] - rr[1] * F[0]
+        for j in range(3):
+            jj = dof[b, 3 + j]
+            if jj >= 0:
+                f[jj] -= G[b, 0, j] * M0 + G[b, 1, j] * M1 + G[b, 2, j] * M2
+        # +F on the rail point
+        if on[i]:
+            for jn in range(3):
+                wj = w[i, jn]
+                if wj == 0.0:
+                    continue
+                nd = nodes[i, jn]
+                for m in range(nm):
+                    f[m0 + m] += wj * (shapes[nd, 0, m] * F[0] + shapes[nd, 1, m] * F[1] + shapes[nd, 2, m] * F[2])
+            if f0 >= 0:
+                for j in range(3):
+                    f[f0 + j] += F[j]
+        elif t0 >= 0:
+            for j in range(3):
+                f[t0 + j] += F[j]
+
+
+@nb.njit(cache=True)
+def contact_jacobian(q, qt, dof, ref, body, r, on, nodes, w, pref, off, conv, k, c, hertz, shapes, m0, nm, t0, f0,
+                     fac, fac_t, R, G, X, V, W, rows, cols, vals, n):
+    """Jacobian triplets (from n; returns the new count) of the contacts' part of the residual
+    (−generalised forces): fac·∂/∂q + fac_t·∂/∂q̇ (the law's tangent at the current state)."""
+    body_states(q, qt, dof, ref, R, G, X, V, W)
+    pw = np.zeros(3)
+    vw = np.zeros(3)
+    rr = np.zeros(3)
+    pr = np.zeros(3)
+    vr = np.zeros(3)
+    zero = np.zeros(3)
+    d = np.zeros(3)
+    dv = np.zeros(3)
+    F = np.zeros(3)
+    Bw = np.zeros((3, 6))
+    nr = nm + 3
+    Br = np.zeros((3, nr))
+    cr = np.zeros(nr, np.int64)
+    cw = np.zeros(6, np.int64)
+    K = np.zeros(3)
+    for i in range(body.shape[0]):
+        b = body[i]
+        point_state(b, r[i], R, X, V, W, zero, zero, pw, vw, rr)
+        _rail_state(i, q, qt, on, nodes, w, pref, shapes, m0, nm, t0, f0, pr, vr)
+        for j in range(3):
+            d[j] = pw[j] - pr[j] - off[i, j]
+            dv[j] = vw[j] - vr[j]
+        kz = _law(i, d, dv, k, c, conv, hertz, F)
+        K[0] = 0.0
+        K[1] = fac * k[i, 1] + fac_t * c[i, 1]
+        K[2] = fac * kz + (fac_t * c[i, 2] if (kz != 0.0 or not hertz[i]) else 0.0)
+        point_jacobian(b, rr, G, Bw)
+        for j in range(6):
+            cw[j] = dof[b, j]
+        # rail columns: modes, then the frame's or track's translation
+        Br[:, :] = 0.0
+        cr[:] = -1
+        if on[i]:
+            for m in range(nm):
+                cr[m] = m0 + m
+            for jn in range(3):
+                wj = w[i, jn]
+                nd = nodes[i, jn]
+                for kk in range(3):
+                    for m in range(nm):
+                        Br[kk, m] += wj * shapes[nd, kk, m]
+            if f0 >= 0:
+                for kk in range(3):
+                    cr[nm + kk] = f0 + kk
+                    Br[kk, nm + kk] = 1.0
+        elif t0 >= 0:
+            for kk in range(3):
+                cr[nm + kk] = t0 + kk
+                Br[kk, nm + kk] = 1.0
+        # blocks: d = p_w − p_r; force −f on the wheel, +f on the rail; LHS = −(generalised force)
+        for side_a in range(2):
+            for side_b in range(2):
+                s = 1.0 if side_a == side_b else -1.0
+                na = 6 if side_a == 0 else nr
+                nbb = 6 if side_b == 0 else nr
+                for x in range(na):
+                    ri = cw[x] if side_a == 0 else cr[x]
+                    if ri < 0:
+                        continue
+                    for y in range(nbb):
+                        cj = cw[y] if side_b == 0 else cr[y]
+                        if cj < 0:
+                            continue
+                        v = 0.0
+                        for kk in range(1, 3):
+                            ba = Bw[kk, x] if side_a == 0 else Br[kk, x]
+                            bb = Bw[kk, y] if side_b == 0 else Br[kk, y]
+                            v += ba * K[kk] * bb
+                        if v != 0.0:
+                            rows[n] = ri
+                            cols[n] = cj
+                            vals[n] = s * v
+                            n += 1
+    return n
