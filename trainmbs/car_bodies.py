@@ -1,9 +1,7 @@
-"""Car-body accelerations of a run (ride comfort, recording): one acceleration sensor at each car
-body's centre of gravity."""
+"""Car-body accelerations of a run (ride comfort, recording): each car body's centre-of-gravity
+acceleration, from the train element's per-step histories."""
 from __future__ import annotations
 
-import exudyn as exu
-import exudyn.itemInterface as eii
 import numpy as np
 
 from .feature import Feature, Rows
@@ -24,11 +22,3 @@ class CarBodies(Feature):
         raw.car_acc = (np.stack([self.stepper.body_rows(car.car_body.body, raw.t) if car.car_body is not None
                                  else np.zeros((nt, 3)) for car in self.cars], axis=1)
                        if self.cars else np.zeros((nt, 0, 3)))
-
-    @staticmethod
-    def acceleration(mbs: exu.MainSystem, car: CarModel) -> np.ndarray:
-        """The car body's acceleration now [m/s²] (the recording's frames)."""
-        b = car.car_body
-        if b.rigid:
-            return np.asarray(mbs.GetObjectOutputBody(b.body, exu.OutputVariableType.Acceleration, [0.0, 0.0, 0.0]))
-        return np.asarray(mbs.GetNodeOutput(b.node, exu.OutputVariableType.Acceleration))

@@ -200,3 +200,60 @@ def contact_jacobian(q, qt, dof, ref, body, r, on, nodes, w, pref, off, conv, k,
                             vals[n] = s * v
                             n += 1
     return n
+
+
+@nb.njit(cache=True)
+def place_contacts(s, sdot, line, seg, x0, x1, first, deck, anchor, rest, radius, r, dr, ry, dry, points, shapes,
+                   qm, nm, on, nodes, w, pref, off, conv):
+    """Every contact's rail point at positions s [m] (rates ṡ [m/s]) on its rail line ``line``
+    (lines concatenated: segments ``seg`` (· × 3 point indices), ranges x0, x1, line k's segments
+    from first[k] to first[k + 1]; ``deck``: the line runs over the bridge): on the deck the three
+    mesh points and quadratic weights (``bridges.modal_basis.Line.locate_with_slope``), else the
+    approach ``anchor``; the offsets (lateral rest + ry, radius + r) and the convective rail
+    velocities ṡ·(∂u/∂s + r′) with the deck slopes from the modal coordinates qm at the step start."""
+    for i in range(s.shape[0]):
+        k = line[i]
+        a, b = first[k], first[k + 1]
+        si = s[i]
+        inside = deck[k] and si >= x0[a] and si <= x1[b - 1]
+        slope_y = 0.0
+        slope_z = 0.0
+        on[i] = inside
+        if inside:
+            j = a
+            lo, hi = a, b
+            while lo < hi:                       # searchsorted(x0, s, "right") − 1
+                mid = (lo + hi) // 2
+                if x0[mid] <= si:
+                    lo = mid + 1
+                else:
+                    hi = mid
+            j = min(max(lo - 1, a), b - 1)
+            h = x1[j] - x0[j]
+            xi = (si - x0[j]) / h
+            w[i, 0] = 2.0 * (xi - 0.5) * (xi - 1.0)
+            w[i, 1] = -4.0 * xi * (xi - 1.0)
+            w[i, 2] = 2.0 * xi * (xi - 0.5)
+            dws = ((4.0 * xi - 3.0) / h, (4.0 - 8.0 * xi) / h, (4.0 * xi - 1.0) / h)
+            for c in range(3):
+                nd = seg[j, c]
+                nodes[i, c] = nd
+                uy = 0.0
+                uz = 0.0
+                for m in range(nm):
+                    uy += shapes[nd, 1, m] * qm[m]
+                    uz += shapes[nd, 2, m] * qm[m]
+                slope_y += dws[c] * uy
+                slope_z += dws[c] * uz
+            for c in range(3):
+                pref[i, c] = w[i, 0] * points[nodes[i, 0], c] + w[i, 1] * points[nodes[i, 1], c] \
+                    + w[i, 2] * points[nodes[i, 2], c]
+        else:
+            for c in range(3):
+                w[i, c] = 0.0
+                pref[i, c] = anchor[i, c]
+        off[i, 0] = 0.0
+        off[i, 1] = rest[i] + ry[i]
+        off[i, 2] = radius[i] + r[i]
+        conv[i, 0] = sdot[i] * (slope_y + dry[i])
+        conv[i, 1] = sdot[i] * (slope_z + dr[i])

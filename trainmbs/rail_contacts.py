@@ -16,8 +16,8 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
 
+from . import contact_kernel as ck
 from .consist import Train
-from .contact import RailContact
 from .feature import Feature, Rows
 from .histories import RawHistories
 from .track_geometry import TrackGeometry
@@ -87,7 +87,7 @@ class RailContacts(Feature):
         self._s0 = self._train = None
         self.dy: np.ndarray | None = None      # lateral wheel–rail displacement histories [m] of the last collect
         self.element = None                    # the ContactElement, set by the assembly
-        self._state = np.zeros((0, 5))         # per contact: s, r, ry, ry rate, on the deck
+        self._tables = None
         self._rec_t: list[float] = []
         self._rec_f: list[np.ndarray] = []
         self._rec_d: list[np.ndarray] = []
@@ -96,7 +96,7 @@ class RailContacts(Feature):
         """Add a contact; returns its index."""
         self.contacts.append(contact)
         self._groups = []
-        self._state = np.zeros((len(self.contacts), 5))
+        self._tables = None
         return len(self.contacts) - 1
 
     # --- positions -----------------------------------------------------------------------------
@@ -127,43 +127,61 @@ class RailContacts(Feature):
     # --- per step ------------------------------------------------------------------------------
     def update(self, t: float, static: bool) -> None:
         """Put every contact point where it is at time t [s] (t = 0 during static solutions), with
-        the rail irregularity in the contact offset and the convective rail velocities (vectorised
-        per rail line, into the contact element's arrays); during the run, first record the
-        contacts at the state the step starts from (the last converged one)."""
+        the rail irregularity in the contact offset and the convective rail velocities (one
+        compiled call into the contact element's arrays, ``contact_kernel.place_contacts``);
+        during the run, first record the contacts at the state the step starts from (the last
+        converged one)."""
         el = self.element
         if not static:
             self.record()
-        if not self._groups:
-            groups: dict[tuple[int, int], list[int]] = {}
-            for i, c in enumerate(self.contacts):
-                groups.setdefault((c.track.index, c.rail), []).append(i)
-            self._groups = []
-            for (_, rail), idx in groups.items():
-                track = self.contacts[idx[0]].track
-                anchor = np.array(track.approach_anchor(rail), float)
-                rest = np.array([self.contacts[i].contact.lateral_rest for i in idx])
-                radius = np.array([self.contacts[i].contact.law.radius for i in idx])
-                self._groups.append((track, rail, np.array(idx), anchor, rest, radius))
+        if self._tables is None:
+            self._tables = self._line_tables()
+        line, seg, x0, x1, first, deck, anchor, rest, radius, groups = self._tables
+        n = len(self.contacts)
         s_c = self.positions(t)
-        sdot = self.speeds(t) if not static else np.zeros(len(s_c))
-        self.support.begin_step(static)
-        for track, rail, idx, anchor, rest, radius in self._groups:
-            s = s_c[idx]
-            if self.irregularity is not None:
-                r, dr, ry, dry = (np.asarray(x, float) for x in self.irregularity(track.index, rail, s))
-            else:
-                r = dr = ry = dry = np.zeros(len(idx))
-            sd = sdot[idx]
-            nodes, weights, on, slope_y, slope_z = self.support.locate(track.rails[rail], s)
-            cy, cz = sd * dry, sd * dr
-            if on is not None and slope_z is not None:
-                cy = np.where(on, sd * (slope_y + dry), cy)
-                cz = np.where(on, sd * (slope_z + dr), cz)
-            if on is None:
-                on = np.zeros(len(idx), bool)
-            offset = np.column_stack((np.zeros(len(idx)), rest + ry, radius + r))
-            el.place(idx, on, nodes, weights, anchor, offset, np.column_stack((cy, cz)))
-            self._state[idx] = np.column_stack((s, r, ry, sd * dry, on))
+        sdot = self.speeds(t) if not static else np.zeros(n)
+        irr = self._irr
+        if self.irregularity is not None:
+            for track, rail, idx in groups:
+                for a, v in zip(irr, self.irregularity(track, rail, s_c[idx])):
+                    a[idx] = v
+        qm = self.support.modal_state(static)
+        ck.place_contacts(s_c, sdot, line, seg, x0, x1, first, deck, anchor, rest, radius, *irr,
+                          el.points, el.shapes, qm, len(qm), el.on, el.nodes, el.w, el.pref, el.off, el.conv)
+        self._s, self._r, self._ry, self._ry_rate = s_c, irr[0], irr[2], sdot * irr[3]
+
+    def _line_tables(self) -> tuple:
+        """The rail lines of all contacts concatenated for ``place_contacts`` and each contact's
+        constant data (line, approach anchor, lateral rest position, radius)."""
+        lines: dict[tuple[int, int], int] = {}
+        segs, x0s, x1s, first, deck = [], [], [], [0], []
+        n = len(self.contacts)
+        line = np.zeros(n, np.int64)
+        anchor = np.zeros((n, 3))
+        groups: dict[tuple[int, int], list[int]] = {}
+        for i, c in enumerate(self.contacts):
+            key = (c.track.index, c.rail)
+            groups.setdefault(key, []).append(i)
+            if key not in lines:
+                rl = c.track.rails[c.rail]
+                lines[key] = len(lines)
+                if self.support.carries(rl):
+                    segs.append(rl.segments), x0s.append(rl.x0), x1s.append(rl.x1)
+                    first.append(first[-1] + len(rl.x0))
+                    deck.append(True)
+                else:
+                    first.append(first[-1])
+                    deck.append(False)
+            line[i] = lines[key]
+            anchor[i] = c.track.approach_anchor(c.rail)
+        seg = np.concatenate(segs).astype(np.int64) if segs else np.zeros((1, 3), np.int64)
+        x0 = np.concatenate(x0s) if x0s else np.zeros(1)
+        x1 = np.concatenate(x1s) if x1s else np.zeros(1)
+        rest = np.array([c.contact.lateral_rest for c in self.contacts], float)
+        radius = np.array([c.contact.law.radius for c in self.contacts], float)
+        self._irr = tuple(np.zeros(n) for _ in range(4))
+        return (line, seg, x0, x1, np.array(first, np.int64), np.array(deck, np.bool_), anchor, rest, radius,
+                [(track, rail, np.array(idx)) for (track, rail), idx in groups.items()])
 
     def record(self, final: bool = False) -> None:
         """Store the contacts' forces and displacements at the current (converged) state, at the

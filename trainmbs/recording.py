@@ -6,13 +6,11 @@ modal coordinates, wheel loads from the active contact connectors, car-body acce
 """
 from __future__ import annotations
 
-import exudyn as exu
 import numpy as np
 
 from viz.scene import BodyGeometry, BridgeGeometry, Scene
 
 from .assembly import Model
-from .car_bodies import CarBodies
 from .vehicle_kinds import Role
 
 #: drawing colour of each body role (RGB)
@@ -67,9 +65,13 @@ class FrameReader:
     def __init__(self, model: Model, deck_shapes: np.ndarray | None) -> None:
         self.model = model
         mbs = model.mbs
-        self.idx = [mbs.GetNodeODE2Index(b.node) for b in model.bodies]
-        self.rigid = [b.rigid for b in model.bodies]
-        self.ref = [np.array(mbs.GetNode(b.node)["referenceCoordinates"], float) for b in model.bodies]
+        train = model.train
+        bodies = model.bodies
+        self.slots = np.array([[train.global_index(b.body, s) for s in range(6)] for b in bodies], int).reshape(-1, 6)
+        self.ref = np.array([train.ref[b.body] for b in bodies], float).reshape(-1, 3)
+        # the train each body travels with (its reference pose moves with that train's s(t))
+        of_train = {id(b): ti for ti, cars in enumerate(model.cars) for car in cars for b in car.bodies}
+        self.body_train = np.array([of_train[id(b)] for b in bodies], int)
         self.deck_shapes = deck_shapes
         self.modal = mbs.GetNodeODE2Index(model.bridge.modal_node) if model.bridge is not None else None
         self.n_modes = model.basis.n_modes if model.basis is not None else 0
@@ -77,21 +79,26 @@ class FrameReader:
         self.uz_modal = (np.stack([model.basis.responses[n].modal for n in self.uz_names], axis=1)
                          if self.uz_names else None)
         self.cars = [car for cars in model.cars for car in cars if car.car_body is not None]
+        self.car_slots = np.array([train.global_index(car.car_body.body, 2) for car in self.cars], int)
 
     def read(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, dict[str, np.ndarray]]:
         """positions (n × 3) [m], quaternions (n × 4, xyzw), deck uz (n_x) [m], scalar groups."""
+        from exudyn.rigidBodyUtilities import RotationMatrix2EulerParameters, RotXYZ2RotationMatrix
+
+        from .rail_contacts import travel
         mbs = self.model.mbs
-        q = np.asarray(mbs.systemData.GetODE2Coordinates())
-        n = len(self.idx)
-        pos = np.zeros((n, 3))
-        quat = np.zeros((n, 4))
-        quat[:, 3] = 1.0
-        for k, (i, rigid, ref) in enumerate(zip(self.idx, self.rigid, self.ref)):
-            pos[k] = ref[:3] + q[i:i + 3]
-            if rigid:
-                ep = ref[3:7] + q[i + 3:i + 7]
-                ep = ep / np.linalg.norm(ep)
-                quat[k] = (ep[1], ep[2], ep[3], ep[0])
+        sd = mbs.systemData
+        q = np.asarray(sd.GetODE2Coordinates())
+        t = float(sd.GetTime())
+        ok = self.slots >= 0
+        u = np.where(ok, q[np.maximum(self.slots, 0)], 0.0)
+        pos = self.ref + u[:, :3]
+        if self.model.trains:
+            pos[:, 0] += travel(self.model.trains, t)[self.body_train, 0]
+        quat = np.zeros((len(pos), 4))
+        for k, a in enumerate(u[:, 3:]):
+            ep = RotationMatrix2EulerParameters(RotXYZ2RotationMatrix(a))
+            quat[k] = (ep[1], ep[2], ep[3], ep[0])
         scalars: dict[str, np.ndarray] = {}
         deck = None
         if self.modal is not None:
@@ -101,10 +108,8 @@ class FrameReader:
             scalars["deck/uz_mm"] = 1e3 * (self.uz_modal.T @ qm)
             scalars["deck/az_m_s2"] = self.uz_modal.T @ qa
         if self.model.contacts:
-            loads = []
-            for c in self.model.contacts:
-                loads.append(-mbs.GetObjectOutput(c.contact.active_connector, exu.OutputVariableType.Force)[2] / 1e3)
-            scalars["wheel/Q_kN"] = np.array(loads)
+            # the contacts as last evaluated at a step start (this frame's state)
+            scalars["wheel/Q_kN"] = -self.model.element.force[:, 2] / 1e3
         if self.cars:
-            scalars["car/acc_z_m_s2"] = np.array([CarBodies.acceleration(mbs, car)[2] for car in self.cars])
+            scalars["car/acc_z_m_s2"] = np.asarray(sd.GetODE2Coordinates_tt())[self.car_slots]
         return pos, quat, deck, scalars

@@ -36,6 +36,9 @@ class TrackSupport(Protocol):
     def begin_step(self, static: bool) -> None:
         """Called before the contacts of a step are located."""
 
+    def modal_state(self, static: bool) -> np.ndarray:
+        """The deck's modal coordinates at the step start (zeros in static solutions)."""
+
     def locate(self, line: RailLine, s: np.ndarray) -> tuple:
         """Deck marker nodes, weights, on-bridge flags and rail slopes at positions s [m]."""
 
@@ -76,6 +79,17 @@ class RigidSupport:
             i0 = self._modal_index
             q = np.asarray(self.mbs.systemData.GetODE2Coordinates())[i0:i0 + self.basis.n_modes]
             self._uy, self._uz = self._shape_y @ q, self._shape_z @ q
+
+    def modal_state(self, static: bool) -> np.ndarray:
+        """The deck's modal coordinates at the step start (zeros during static solutions: no
+        convective rates then; empty without a bridge)."""
+        if self.bridge is None:
+            return np.zeros(0)
+        n = self.basis.n_modes
+        if static:
+            return np.zeros(n)
+        i0 = self._modal_index
+        return np.asarray(self.mbs.systemData.GetODE2Coordinates())[i0:i0 + n]
 
     def locate(self, line: RailLine, s: np.ndarray) -> tuple:
         """Deck points of positions s [m] on ``line``: marker nodes, weights, on-the-bridge flags

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
+from scipy import sparse
 
 from . import element_kernel as ek
 from .car_builder import MAXWELL_NODE_MASS, CarBuilder
@@ -298,6 +299,7 @@ class TrainElement:
         K[np.abs(K) < 1e-12 * scale] = 0.0
         D[np.abs(D) < 1e-12 * max(np.abs(D).max(), 1.0)] = 0.0
         self.K0, self.D0 = K, D
+        self._K0, self._D0 = sparse.csr_matrix(K), sparse.csr_matrix(D)
         mbs = self.mbs
         for name, M in (("stiffnessMatrix", K), ("dampingMatrix", D)):
             r, c = np.nonzero(M)
@@ -311,7 +313,7 @@ class TrainElement:
     def step(self) -> None:
         """Set the force vector from the exact forces at the current state (the step start)."""
         q, qt = self.state()
-        fv = self.forces(q, qt) + self.K0 @ q + self.D0 @ qt
+        fv = self.forces(q, qt) + self._K0 @ q + self._D0 @ qt
         self.mbs.SetObjectParameter(self.object, "forceVector", fv)
 
 
