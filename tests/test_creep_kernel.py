@@ -127,7 +127,7 @@ def test_kernel_reproduces_the_compiled_creep_law(direction, profile):
         scale = np.array([1.0, abs(f[1]) + params.gravitational_stiffness() * abs(y) + params.flange_stiffness * abs(y),
                           1.0, 1.0, 1.0, abs(f[5]) + 1.0])
         err = np.abs(f - law) / scale
-        assert np.all(err <= REL_TOL), (k, f, law)
+        assert np.all(err <= REL_TOL), f"state {k}: relative difference {err.max():.3g}, kernel {f}, law {law}"
         gap = params.flange_clearance
         seen.add("flange+" if y > gap else "flange-" if y < -gap else "free")
         seen.add("floor" if abs(speed) < 0.1 else "speed")
@@ -135,3 +135,81 @@ def test_kernel_reproduces_the_compiled_creep_law(direction, profile):
     assert {"flange+", "flange-", "free", "speed", "saturated", "linear"} <= seen, seen
     if profile == "brake":
         assert "floor" in seen
+
+
+# central-difference steps per state column (displacement, rotation, velocity, angular velocity):
+# only displacement[1], rotation[2], velocity[1], angularVelocity[2] enter the law
+STEPS = np.array([1e-3, 1e-8, 1e-3, 1e-3, 1e-3, 1e-8, 1e-3, 1e-7, 1e-3, 1e-3, 1e-3, 1e-7])
+ACTIVE = [(1, 1), (1, 5), (1, 7), (1, 11), (5, 1), (5, 5), (5, 7), (5, 11)]
+
+
+def random_inputs(rng, gap):
+    """Exudyn-style inputs (12 states, offset) drawn as in :func:`random_state`."""
+    q, qd, offset = random_state(rng, gap)
+    x = np.concatenate([q[:3], q[3:], qd[:3], rng.uniform(-0.5, 0.5, 2), qd[5:]])
+    return x, offset
+
+
+def test_jacobian_matches_central_differences():
+    """2000 random states, both directions, V = 50, 2 and 0.05 m/s (the floor): the analytic
+    Jacobian against central differences of the kernel. The difference quotient's round-off is
+    ε·|f|/h (ε = 2.2e-16), its truncation error h²|f'''|/6 < 1e-7 of |J| with these steps (from
+    1e-8 m and rad); the tolerance is 1e-6·|J| + 10 ε (|f| + 1 N)/h, ~10× the largest measured.
+    The flange kink is kept out of the stencil (the saturation is C¹ at β = 3, so differences
+    across it keep the tolerance); the other 88 entries are exactly zero in both."""
+    params = creep_parameters_from_profiles(60000.0)
+    rows = {d: creep_kernel_parameters([(params, d)])[0] for d in (1, -1)}
+    rng = np.random.default_rng(1414)
+    f, jac = np.empty(6), np.empty((6, N_STATE))
+
+    def evaluate(x, offset, speed, row):
+        wheelset_creep(x[0:3], x[3:6], x[6:9], x[9:12], offset, speed, row, f, jac)
+        return f.copy(), jac.copy()
+
+    inactive = np.ones((6, N_STATE), bool)
+    inactive[tuple(zip(*ACTIVE))] = False
+    checked = 0
+    for _ in range(2000):
+        row = rows[int(rng.choice([1, -1]))]
+        x, offset = random_inputs(rng, params.flange_clearance)
+        speed = float(rng.choice([50.0, 2.0, 0.05]))
+        if abs(abs(x[1] - offset[1]) - row[P_GAP]) < 10 * STEPS[1]:
+            continue
+        f0, j0 = evaluate(x, offset, speed, row)
+        fd = np.empty((6, N_STATE))
+        for j, h in enumerate(STEPS):
+            e = np.zeros(N_STATE)
+            e[j] = h
+            fd[:, j] = (evaluate(x + e, offset, speed, row)[0] - evaluate(x - e, offset, speed, row)[0]) / (2 * h)
+        tol = 1e-6 * np.abs(j0) + 10 * 2.2e-16 * (np.abs(f0)[:, None] + 1.0) / STEPS[None, :]
+        ratio = np.abs(fd - j0) / tol
+        assert np.all(ratio <= 1.0), f"difference {ratio.max():.3g}× the tolerance at {np.unravel_index(ratio.argmax(), ratio.shape)}"
+        assert np.all(j0[inactive] == 0.0) and np.all(fd[inactive] == 0.0)
+        checked += 1
+    assert checked > 1900
+
+
+def test_driver_is_the_kernel_per_wheelset():
+    """The driver over 32 wheelsets (mixed directions and parameters) writes exactly what the
+    one-wheelset kernel gives for each."""
+    rng = np.random.default_rng(32)
+    sets = [(creep_parameters_from_profiles(50000.0), 1), (creep_parameters_from_profiles(80000.0), -1),
+            (CreepParameters(conicity=0.1, r0=0.45, b=0.75, wheel_load=50000.0, f11=1e7, f22=9e6), 1)]
+    chosen = [sets[k % 3] for k in range(32)]
+    params = creep_kernel_parameters(chosen)
+    assert params.shape == (32, N_PARAM)
+    states = [random_inputs(rng, p.flange_clearance) for p, _ in chosen]
+    x = np.array([s[0] for s in states])
+    offset = np.array([s[1] for s in states])
+    speed = rng.uniform(0.0, 80.0, 32)
+    force, jac = np.empty((32, 6)), np.empty((32, 6, N_STATE))
+    wheelsets_creep(x[:, 0:3], x[:, 3:6], x[:, 6:9], x[:, 9:12], offset, speed, params, force, jac)
+    f1, j1 = np.empty(6), np.empty((6, N_STATE))
+    for i in range(32):
+        wheelset_creep(x[i, 0:3], x[i, 3:6], x[i, 6:9], x[i, 9:12], offset[i], speed[i], params[i], f1, j1)
+        assert np.array_equal(force[i], f1) and np.array_equal(jac[i], j1)
+
+
+def test_parameters_reject_a_bad_direction():
+    with pytest.raises(ValueError, match="direction"):
+        creep_kernel_parameters([(creep_parameters_from_profiles(60000.0), 0)])
