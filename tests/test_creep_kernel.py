@@ -122,13 +122,12 @@ def test_kernel_reproduces_the_compiled_creep_law(direction, profile):
         assert inputs[0] == t
         speed = float(rig.profile.velocity(t * clock))
         f, _ = kernel(row, inputs, speed)
-        # the size of the terms the components are made of: |F_c| ≤ |f22 ξ|, the stiffness terms
-        y = inputs[1][1] - inputs[5][1]
-        scale = np.array([1.0, abs(f[1]) + params.gravitational_stiffness() * abs(y) + params.flange_stiffness * abs(y),
-                          1.0, 1.0, 1.0, abs(f[5]) + 1.0])
+        # the size of the terms of −ε F_c + k_g y + F_flange (bounds |ε F_c|) and of −ε M_c
+        y, gap = inputs[1][1] - inputs[5][1], params.flange_clearance
+        stiff = params.gravitational_stiffness() * abs(y) + params.flange_stiffness * max(abs(y) - gap, 0.0)
+        scale = np.array([1.0, abs(f[1]) + stiff, 1.0, 1.0, 1.0, abs(f[5]) + 1.0])
         err = np.abs(f - law) / scale
         assert np.all(err <= REL_TOL), f"state {k}: relative difference {err.max():.3g}, kernel {f}, law {law}"
-        gap = params.flange_clearance
         seen.add("flange+" if y > gap else "flange-" if y < -gap else "free")
         seen.add("floor" if abs(speed) < 0.1 else "speed")
         seen.add("saturated" if saturation_ratio(params, direction, inputs, speed) > 3.0 else "linear")
@@ -183,7 +182,8 @@ def test_jacobian_matches_central_differences():
             fd[:, j] = (evaluate(x + e, offset, speed, row)[0] - evaluate(x - e, offset, speed, row)[0]) / (2 * h)
         tol = 1e-6 * np.abs(j0) + 10 * 2.2e-16 * (np.abs(f0)[:, None] + 1.0) / STEPS[None, :]
         ratio = np.abs(fd - j0) / tol
-        assert np.all(ratio <= 1.0), f"difference {ratio.max():.3g}× the tolerance at {np.unravel_index(ratio.argmax(), ratio.shape)}"
+        worst = np.unravel_index(ratio.argmax(), ratio.shape)
+        assert np.all(ratio <= 1.0), f"difference {ratio.max():.3g}× the tolerance at {worst}"
         assert np.all(j0[inactive] == 0.0) and np.all(fd[inactive] == 0.0)
         checked += 1
     assert checked > 1900
