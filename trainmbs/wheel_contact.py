@@ -86,6 +86,8 @@ class ProfileWheelLaw:
                  clock, settings: WheelContactSettings = WheelContactSettings()) -> None:
         n = id(self)
         self.table, self.sigma, self.direction = table, 1.0 if side == 0 else -1.0, direction
+        # read by trainmbs.profile_kernel.law_inputs (the law's other named variables and constants)
+        self.shared, self.clock, self.settings = shared, clock, settings
         branches = range(table.n_branches)
         self.yk = esym.Real(f"yk_{n}", 0.0)
         self.coef = [{k: esym.Real(f"{k}{b}_{n}", 0.0) for k in LAW_COEFFICIENTS} for b in branches]
