@@ -7,15 +7,16 @@ flange contact, the cubic evaluated outside its segment (clamped curvature), gat
 penetration, damping ramp and its clip at zero, saturated and unsaturated creep, clock 0 and 1, both
 wheels, both directions; the inputs read back by ``law_inputs`` and evaluated by the n-wheel driver.
 Tolerance 1e-12 of the case's largest force component (+1e-9 N): the kernel does the same IEEE
-operations in the same order, so only libm's pow/sqrt (≤ 1 ulp) differ, amplified at most by the
-cancellation in the penetration h(u) − Δz (|h0| ≤ 0.05 m against δz ≥ 1e-7 m, ×5e5 on 1.1e-16:
-6e-11 of the normal force in the worst case, 1e-16 in the measured ones).
-(b) Jacobians: central finite differences of the kernel's own force (steps 1e-10 m, 1e-6 m/s), to
+operations in the same order, so only libm's pow and sqrt may differ (≤ 1 ulp each, a few ulp of f);
+measured: bit-identical at all 600 states.
+(b) Jacobians: central finite differences of the kernel's own force (steps 1e-10 m, 1e-7 m/s), to
 1e-5 of the entry (truncation (h/δz)² < 1e-6 for δz > 1e-7 m) plus the differences' round-off
-1e3·ε·|f|/h (0.2 N/m, 0.02 N·s/m per 1 kN of force, against entries of 1e8 N/m, 1e3 N·s/m); where the
-force has a kink inside the difference window (forward and backward differences disagree) the
-analytic derivative must match the one-sided difference of one side (at a kink either side is the
-law's derivative), to 1e-3 (its O(h) truncation)."""
+50·ε·|f|/h (0.1 N/m, 1e-4 N·s/m per 1 kN of force, against entries of 1e6–1e9 N/m, 1e2–1e5 N·s/m).
+Where the force has a kink within ±h (a point touching, the clamp's ends, the switches of the
+saturation's min and max) the law's derivative is that of one side: there the analytic one must match
+the forward or the backward difference to 1e-2 (their O(h) truncation), on at most 5 % of the
+entries (measured: none of the 10 800 at these random states). Dropping or flipping a term (spin
+sign, damping ramp, clock, gate, ∂h′, ∂ρ/∂y in ξx, ∂|w|, ∂ramp, the clamp) fails (a) or (b)."""
 import exudyn as exu
 import numpy as np
 import pytest
