@@ -9,6 +9,8 @@ wheels, both directions; the inputs read back by ``law_inputs`` and evaluated by
 Tolerance 1e-12 of the case's largest force component (+1e-9 N): the kernel does the same IEEE
 operations in the same order, so only libm's pow and sqrt may differ (≤ 1 ulp each, a few ulp of f);
 measured: bit-identical at all 600 states.
+The connector's convention: in an Exudyn system (CartesianSpringDamper from a ground marker to a
+wheel node, the law as its springForceUserFunction) the wheel's ODE2 right-hand side is −f exactly.
 (b) Jacobians: central finite differences of the kernel's own force (steps 1e-10 m, 1e-7 m/s), to
 1e-5 of the entry (truncation (h/δz)² < 1e-6 for δz > 1e-7 m) plus the differences' round-off
 50·ε·|f|/h (0.1 N/m, 1e-4 N·s/m per 1 kN of force, against entries of 1e6–1e9 N/m, 1e2–1e5 N·s/m).
@@ -18,6 +20,7 @@ the forward or the backward difference to 1e-2 (their O(h) truncation), on at mo
 entries (measured: none of the 10 800 at these random states). Dropping or flipping a term (spin
 sign, damping ramp, clock, gate, ∂h′, ∂ρ/∂y in ξx, ∂|w|, ∂ramp, the clamp) fails (a) or (b)."""
 import exudyn as exu
+import exudyn.itemInterface as eii
 import numpy as np
 import pytest
 
@@ -198,3 +201,30 @@ def test_jacobians_match_finite_differences(cases):
     print(f"{kinks} of {6 * 3 * N_CASES} derivatives at a kink")
     assert kinks < 0.05 * 6 * 3 * N_CASES
     assert np.abs(jd).max() > 0 and np.abs(jv).max() > 0
+
+
+def test_connector_applies_minus_f_to_the_wheel():
+    """What a compiled element must apply: the law's connector puts −f on the wheel (marker 1)."""
+    sc, mbs, tab, law_list = _make_laws()
+    rng = np.random.default_rng(3)
+    ground = mbs.AddObject(eii.ObjectGround())
+    rail = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=ground))
+    ds, vs = [], []
+    for i, law in enumerate(law_list):
+        d, v = _random_state(rng, law, tab, ("two-point", "flange", "tread")[i % 3])
+        node = mbs.AddNode(eii.NodePoint(referenceCoordinates=list(d), initialVelocities=list(v)))
+        mbs.AddObject(eii.MassPoint(nodeNumber=node, mass=1.0))
+        wheel = mbs.AddMarker(eii.MarkerNodePosition(nodeNumber=node))
+        mbs.AddObject(eii.ObjectConnectorCartesianSpringDamper(markerNumbers=[rail, wheel], stiffness=[0.0] * 3,
+                                                               damping=[0.0] * 3,
+                                                               springForceUserFunction=law.user_function[0]))
+        ds.append(d)
+        vs.append(v)
+    mbs.Assemble()
+    solver = exu.MainSolverImplicitSecondOrder()
+    solver.InitializeSolver(mbs, exu.SimulationSettings())
+    solver.ComputeODE2RHS(mbs)
+    rhs = np.asarray(solver.GetSystemResidual())[:3 * len(law_list)].reshape(-1, 3)
+    f, _, _ = _evaluate(np.array(ds), np.array(vs), _stack([law_inputs([w]) for w in law_list]))
+    assert np.count_nonzero(np.abs(f).max(axis=1) > 0) >= 6        # most in contact
+    np.testing.assert_allclose(rhs, -f, rtol=1e-12, atol=1e-9)

@@ -35,46 +35,46 @@ if tuple(LAW_COEFFICIENTS) != _COEF or tuple(EXPLICIT) != _STATE:
                       "update the kernel's columns")
 
 
-@numba.njit(cache=True)
-def wheel_law(d, v, coef, state, shared, conv, yk, clock, sigma, mu, cz, step, f, jd, jv):
-    """One wheel: d, v (3,) [m, m/s]; ``coef`` (n_branches, 8) of LAW_COEFFICIENTS, ``state``
-    (n_branches, 6) of EXPLICIT, ``shared`` (4,) = ψ [rad], ρ̄ [-], V·sgn [m/s], 1/|V| [s/m], ``conv``
-    (2,) the convective rail rates [m/s], y_k [m], clock [-], σ = ±1, μ [-], cz [N·s/m], Δ [m].
-    Writes f (3,) [N], jd = ∂f/∂d (3, 3) [N/m], jv = ∂f/∂v (3, 3) [N·s/m]."""
-    psi, rho_mean, vs, inv_v = shared[0], shared[1], shared[2], shared[3]
-    conv_y, conv_z = conv[0], conv[1]
+@numba.njit(cache=True, inline="always")
+def _law(i, d, v, coef, state, shared, conv, yk, clock, sigma, mu, cz, step, f, jd, jv, jacobian):
+    """Wheel i of the wheel-axis arrays (see :func:`wheel_laws`; the scalars are wheel i's); the
+    Jacobians only if ``jacobian`` (inlined: no per-wheel array views)."""
+    psi, rho_mean, vs, inv_v = shared[i, 0], shared[i, 1], shared[i, 2], shared[i, 3]
+    conv_y, conv_z = conv[i, 0], conv[i, 1]
     sg = sigma
-    for i in range(3):
-        f[i] = 0.0
-        for j in range(3):
-            jd[i, j] = 0.0
-            jv[i, j] = 0.0
-    tt = sg * d[1] - yk
+    for r in range(3):
+        f[i, r] = 0.0
+        if jacobian:
+            for j in range(3):
+                jd[i, r, j] = 0.0
+                jv[i, r, j] = 0.0
+    tt = sg * d[i, 1] - yk
     tc = min(max(tt, 0.0), step)
     inside = tt > 0.0 and tt < step          # the clamp passes tt (its derivative)
-    for b in range(coef.shape[0]):
-        if not state[b, 0] > 0.5:             # gated: exactly zero force
+    for b in range(coef.shape[1]):
+        if not state[i, b, 0] > 0.5:          # gated: exactly zero force
             continue
-        h0, h1, h2, h3 = coef[b, 0], coef[b, 1], coef[b, 2], coef[b, 3]
-        p0, p1, k11, k22 = coef[b, 4], coef[b, 5], coef[b, 6], coef[b, 7]
-        c, sn, kv, creep0, spin = state[b, 1], state[b, 2], state[b, 3], state[b, 4], state[b, 5]
+        h0, h1, h2, h3 = coef[i, b, 0], coef[i, b, 1], coef[i, b, 2], coef[i, b, 3]
+        p0, p1, k11, k22 = coef[i, b, 4], coef[i, b, 5], coef[i, b, 6], coef[i, b, 7]
+        c, sn, kv, creep0 = state[i, b, 1], state[i, b, 2], state[i, b, 3], state[i, b, 4]
+        spin = state[i, b, 5]
         # --- values, as the symbolic law
-        dz = h0 + tt * h1 + tc * tc * (h2 + tc * h3) - d[2]
+        dz = h0 + tt * h1 + tc * tc * (h2 + tc * h3) - d[i, 2]
         hp = h1 + tc * (2.0 * h2 + 3.0 * tc * h3)
         pen = max(dz, 0.0)
         fv = kv * pen ** 1.5
         rate = ramp = 0.0
         ramp_on = fv_on = True
         if cz > 0:
-            rate = sg * hp * (v[1] - conv_y) - (v[2] - conv_z)
+            rate = sg * hp * (v[i, 1] - conv_y) - (v[i, 2] - conv_z)
             ramp_on = pen * 1e5 < 1.0
             ramp = min(pen * 1e5, 1.0)
             fvr = fv + cz * ramp * rate
             fv_on = fvr > 0.0
             fv = max(fvr, 0.0)
         normal = fv / c
-        xi_x = (v[0] - vs * (1.0 + p0 + p1 * tt - rho_mean)) * inv_v
-        xi_y = (v[1] - conv_y - vs * psi) * inv_v / c
+        xi_x = (v[i, 0] - vs * (1.0 + p0 + p1 * tt - rho_mean)) * inv_v
+        xi_y = (v[i, 1] - conv_y - vs * psi) * inv_v / c
         w0 = k11 * xi_x
         w1 = k22 * xi_y + spin
         m = normal ** (1.0 / 3.0)
@@ -86,9 +86,11 @@ def wheel_law(d, v, coef, state, shared, conv, yk, clock, sigma, mu, cz, step, f
         scale = clock * min(sat_a, sat_b)
         pw1 = c * w1
         pw2 = sg * sn * w1
-        f[0] -= fv * 0.0 - scale * w0
-        f[1] -= fv * (-sg * hp) - scale * pw1
-        f[2] -= fv * 1.0 - scale * pw2
+        f[i, 0] -= fv * 0.0 - scale * w0
+        f[i, 1] -= fv * (-sg * hp) - scale * pw1
+        f[i, 2] -= fv * 1.0 - scale * pw2
+        if not jacobian:
+            continue
         # --- derivatives: one direction at a time (d1, d2, v0, v1, v2; f does not depend on d0)
         dsat_a = 2.0 * (m - creep0 / (6.0 * mu)) * m / (3.0 * normal) if normal > 0.0 else 0.0
         dpen = 1.5 * kv * math.sqrt(pen) if dz > 0.0 else 0.0        # d(kv pen^1.5)/d dz
@@ -102,7 +104,7 @@ def wheel_law(d, v, coef, state, shared, conv, yk, clock, sigma, mu, cz, step, f
             dfv = dpen * ddz
             if cz > 0:
                 dv1 = 1.0 if k == 4 else 0.0
-                drate = sg * (dhp * (v[1] - conv_y) + hp * dv1) - (1.0 if k == 5 else 0.0)
+                drate = sg * (dhp * (v[i, 1] - conv_y) + hp * dv1) - (1.0 if k == 5 else 0.0)
                 dramp = 1e5 * ddz if (ramp_on and dz > 0.0) else 0.0
                 dfv = dfv + cz * (dramp * rate + ramp * drate) if fv_on else 0.0
             dnormal = dfv / c
@@ -117,23 +119,35 @@ def wheel_law(d, v, coef, state, shared, conv, yk, clock, sigma, mu, cz, step, f
             g1 = -sg * (dfv * hp + fv * dhp) - c * (dscale * w1 + scale * dw1)
             g2 = dfv - sg * sn * (dscale * w1 + scale * dw1)
             if k < 3:
-                jd[0, k] -= g0
-                jd[1, k] -= g1
-                jd[2, k] -= g2
+                jd[i, 0, k] -= g0
+                jd[i, 1, k] -= g1
+                jd[i, 2, k] -= g2
             else:
-                jv[0, k - 3] -= g0
-                jv[1, k - 3] -= g1
-                jv[2, k - 3] -= g2
+                jv[i, 0, k - 3] -= g0
+                jv[i, 1, k - 3] -= g1
+                jv[i, 2, k - 3] -= g2
 
 
 @numba.njit(cache=True)
-def wheel_laws(d, v, coef, state, shared, conv, yk, clock, sigma, mu, cz, step, f, jd, jv):
+def wheel_law(d, v, coef, state, shared, conv, yk, clock, sigma, mu, cz, step, f, jd, jv, jacobian=True):
+    """One wheel: d, v (3,) [m, m/s]; ``coef`` (n_branches, 8) of LAW_COEFFICIENTS, ``state``
+    (n_branches, 6) of EXPLICIT, ``shared`` (4,) = ψ [rad], ρ̄ [-], V·sgn [m/s], 1/|V| [s/m], ``conv``
+    (2,) the convective rail rates [m/s], y_k [m], clock [-], σ = ±1, μ [-], cz [N·s/m], Δ [m].
+    Writes f (3,) [N] and, if ``jacobian``, jd = ∂f/∂d (3, 3) [N/m], jv = ∂f/∂v (3, 3) [N·s/m]."""
+    nb = coef.shape[0]
+    _law(0, d.reshape((1, 3)), v.reshape((1, 3)), coef.reshape((1, nb, 8)), state.reshape((1, nb, 6)),
+         shared.reshape((1, 4)), conv.reshape((1, 2)), yk, clock, sigma, mu, cz, step, f.reshape((1, 3)),
+         jd.reshape((1, 3, 3)), jv.reshape((1, 3, 3)), jacobian)
+
+
+@numba.njit(cache=True)
+def wheel_laws(d, v, coef, state, shared, conv, yk, clock, sigma, mu, cz, step, f, jd, jv, jacobian=True):
     """:func:`wheel_law` over n wheels: every argument with a leading wheel axis (d, v (n, 3),
     coef (n, nb, 8), state (n, nb, 6), shared (n, 4), conv (n, 2), the scalars (n,)); writes
-    f (n, 3) [N], jd, jv (n, 3, 3) [N/m, N·s/m]."""
+    f (n, 3) [N] and, if ``jacobian``, jd, jv (n, 3, 3) [N/m, N·s/m]. Arrays C-contiguous."""
     for i in range(d.shape[0]):
-        wheel_law(d[i], v[i], coef[i], state[i], shared[i], conv[i], yk[i], clock[i], sigma[i], mu[i], cz[i],
-                  step[i], f[i], jd[i], jv[i])
+        _law(i, d, v, coef, state, shared, conv, yk[i], clock[i], sigma[i], mu[i], cz[i], step[i], f, jd, jv,
+             jacobian)
 
 
 @dataclass(frozen=True)
