@@ -5,7 +5,8 @@
 sets them) on random physical states of the S1002/60E1 table: no contact, tread, two-point and
 flange contact, the cubic evaluated outside its segment (clamped curvature), gated points in
 penetration, damping ramp and its clip at zero, saturated and unsaturated creep, clock 0 and 1, both
-wheels, both directions; the inputs read back by ``law_inputs`` and evaluated by the n-wheel driver.
+wheels, both directions; the inputs read back by ``law_inputs`` and evaluated by the n-wheel driver
+(its residual-only call and the one-wheel function give the same force bit for bit).
 Tolerance 1e-12 of the case's largest force component (+1e-9 N): the kernel does the same IEEE
 operations in the same order, so only libm's pow and sqrt may differ (≤ 1 ulp each, a few ulp of f);
 measured: bit-identical at all 600 states.
@@ -24,7 +25,7 @@ import exudyn.itemInterface as eii
 import numpy as np
 import pytest
 
-from trainmbs.profile_kernel import WheelLawInputs, law_inputs, wheel_laws
+from trainmbs.profile_kernel import WheelLawInputs, law_inputs, wheel_law, wheel_laws
 from trainmbs.wheel_contact import ProfileWheelLaw, WheelContactSettings
 from trainmbs.wheel_rail.wheel_table import MAX_SLOPE, wheel_table
 
@@ -163,6 +164,14 @@ def test_kernel_reproduces_symbolic_law(cases, laws):
     scale = np.abs(symbolic).max(axis=1)
     err = np.abs(f - symbolic).max(axis=1)
     assert np.all(err <= 1e-12 * scale + 1e-9), f"worst {err.max():.3g} N at case {int(np.argmax(err))}"
+    # the residual-only call and the one-wheel function give the same force, bit for bit
+    f_only, untouched = np.zeros_like(f), np.full((len(d), 3, 3), 7.0)
+    wheel_laws(d, v, *arrays, f_only, untouched, untouched, False)
+    assert np.array_equal(f_only, f) and np.all(untouched == 7.0)
+    one, jd1, jv1 = np.zeros(3), np.zeros((3, 3)), np.zeros((3, 3))
+    for i in range(0, len(d), 37):
+        wheel_law(d[i], v[i], *(x[i] for x in arrays), one, jd1, jv1)
+        assert np.array_equal(one, f[i])
     # the states cover every part of the law
     r = _regimes(WheelLawInputs(*arrays), d, v, laws[2])
     clock = arrays[5]
