@@ -166,8 +166,6 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
     model.models = [model.wheel_rail] + ([guided] if guided is not model.wheel_rail else [])
     if any(tr.profile.kind != "constant" for tr in trains):
         raise NotImplementedError("speed profiles are not yet on the train element (moving-frame inertia)")
-    if cls.name not in ("guidance", "vertical"):
-        raise NotImplementedError(f"the '{cls.name}' wheel–rail model is not yet on the train element")
     builder = ElementBuilder(spin=spin)
     pending = []
     for ti, train in enumerate(trains):
@@ -234,6 +232,7 @@ def _setup_contacts(builder: ElementBuilder, model: Model, wr: WheelRailModel, c
     its own longitudinal guidance gets it now (a spring to its reference position in the track
     frame), before the train element is made."""
     setups = wr.setup(car, train)
+    wr.add_elements(builder, car, train)
     lay = builder.layout
     points = []
     for cp, st in zip(car.contacts, setups):
@@ -255,7 +254,11 @@ def _add_contacts(model: Model, pending: list) -> None:
     c = np.array([st.law.vectors()[1] for _, st in rows], float).reshape(-1, 3)
     bridge = model.bridge
     track_node = model.track_node
-    model.element = ContactElement(model.mbs, model.train, bodies, local, hertz, k, c, basis=model.basis,
+    creep = [e for m in model.models for e in m.creep_elements()]
+    creep_arrays = (np.array([e[0] for e in creep], int), np.array([e[1] for e in creep], float).reshape(-1, 3),
+                    np.array([e[2] for e in creep], float).reshape(-1, 15)) if creep else None
+    model.element = ContactElement(model.mbs, model.train, bodies, local, hertz, k, c, basis=model.basis, creep=creep_arrays,
+                                   profile=getattr(model.wheel_rail, "profile", None),
                                    modal_node=bridge.modal_node if bridge is not None else None,
                                    track_node=track_node,
                                    frame_node=bridge.frame_node if (bridge is not None and model.ground_motion is not None) else None)
@@ -318,6 +321,7 @@ def static_equilibrium(model: Model, settings: exu.SimulationSettings | None = N
     _store_initial(mbs, q, np.array(v0))
     mbs.Assemble()
     model.laws.clock.SetValue(1.0)
+    model.element.P_scal[0] = 1.0           # the profile law's clock: the run's
     if model.ground_motion is not None:
         model.ground_motion.enabled = True
     model.static = False

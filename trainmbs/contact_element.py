@@ -27,10 +27,13 @@ class ContactElement:
 
     def __init__(self, mbs: exu.MainSystem, train: TrainElement, body: np.ndarray, point: np.ndarray,
                  hertz: np.ndarray, k: np.ndarray, c: np.ndarray, basis=None, modal_node: int | None = None,
-                 track_node: int | None = None, frame_node: int | None = None) -> None:
+                 track_node: int | None = None, frame_node: int | None = None,
+                 creep: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None, profile=None) -> None:
         self.mbs, self.train = mbs, train
         nb0 = train.n_bodies
-        bodies = sorted(set(int(b) for b in body))
+        cw_body, cw_anchor, cw_params = creep if creep is not None else (np.zeros(0, int), np.zeros((0, 3)),
+                                                                          np.zeros((0, 15)))
+        bodies = sorted(set(int(b) for b in body) | set(int(b) for b in cw_body))
         self._row = {b: i for i, b in enumerate(bodies)}
         self.dof = np.where(train.dof[bodies] >= 0, train.dof[bodies] - nb0, -1).astype(np.int64).reshape(-1, 6)
         assert np.all(train.dof[bodies][train.dof[bodies] >= 0] >= nb0), "contact bodies must be in the contact node"
@@ -48,8 +51,31 @@ class ContactElement:
         self.pref = np.zeros((n, 3))
         self.off = np.zeros((n, 3))
         self.conv = np.zeros((n, 2))
+        self.vnom = np.zeros((n, 3))     # the travelling reference's velocity at each contact [m/s]
         self.force = np.zeros((n, 3))
         self.disp = np.zeros((n, 3))
+        self.vel = np.zeros((n, 3))
+        # the profile contact's per-contact arrays (``trainmbs.profile_kernel``; set by its model)
+        nbr = 1 if profile is None else profile.table.n_branches
+        self.prof = np.zeros(n, np.bool_)
+        self.P_coef = np.zeros((n, nbr, 8))
+        self.P_state = np.zeros((n, nbr, 6))
+        self.P_shared = np.zeros((n, 4))
+        self.P_yk = np.zeros(n)
+        self.P_sigma = np.zeros(n)
+        self.P_scal = np.zeros(4)      # clock, μ, c_z, table step
+        self._JD, self._JV = np.zeros((n, 3, 3)), np.zeros((n, 3, 3))
+        self._jforce, self._jdisp, self._jvel = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+        # linear creep elements (``trainmbs.lateral``): one per wheelset of the creep model
+        ncw = len(cw_body)
+        self.cw_body = np.array([self._row[int(b)] for b in cw_body], np.int64)
+        self.cw_anchor = np.asarray(cw_anchor, float).reshape(-1, 3)
+        self.cw_params = np.ascontiguousarray(np.asarray(cw_params, float).reshape(-1, 15))
+        self.cw_off = np.zeros((ncw, 6))
+        self.cw_speed = np.zeros(ncw)
+        self.cw_force = np.zeros((ncw, 6))
+        self.cw_y = np.zeros(ncw)
+        self._cw_jac = np.zeros((6, 12))
         nodes = [train.wheelset_node]
         nw = train.n_wheelsets
         self.m0, self.nm = nw, 0
@@ -76,7 +102,7 @@ class ContactElement:
         self._R, self._G = np.zeros((nbs, 3, 3)), np.zeros((nbs, 3, 3))
         self._X, self._V, self._W = np.zeros((nbs, 3)), np.zeros((nbs, 3)), np.zeros((nbs, 3))
         self._f = np.zeros(size)
-        cap = n * (2 * 6 + self.nm + 3) ** 2 + 16
+        cap = n * (2 * 6 + self.nm + 3) ** 2 + ncw * 6 * 9 + 16
         self._rows, self._cols, self._vals = np.zeros(cap, np.int64), np.zeros(cap, np.int64), np.zeros(cap)
         self.object = mbs.AddObject(eii.ObjectGenericODE2(
             name="contacts", nodeNumbers=nodes, forceUserFunction=self._force, jacobianUserFunction=self._jacobian,
@@ -101,14 +127,24 @@ class ContactElement:
 
     def _args(self):
         return (self.dof, self.ref, self.body, self.r, self.on, self.nodes, self.w, self.pref, self.off, self.conv,
-                self.k, self.c, self.hertz, self.shapes, self.m0, self.nm, self.t0, self.f0)
+                self.vnom, self.k, self.c, self.hertz, self.shapes, self.m0, self.nm, self.t0, self.f0,
+                self.prof, self.P_coef, self.P_state, self.P_shared, self.P_yk, self.P_sigma, self.P_scal)
 
     def forces(self, q: np.ndarray, qt: np.ndarray) -> np.ndarray:
         """Generalised forces at the element's coordinates q, q̇ (work array); fills force, disp."""
         f = self._f
         f[:] = 0.0
-        ck.contact_forces(q, qt, *self._args(), self._R, self._G, self._X, self._V, self._W, f, self.force, self.disp)
+        ck.contact_forces(q, qt, *self._args(), self._R, self._G, self._X, self._V, self._W, f, self.force, self.disp,
+                          self.vel, self._JD, self._JV)
+        if len(self.cw_body):
+            self._creep(q, qt, f, False, 0.0, 0.0, 0)
         return f
+
+    def _creep(self, q, qt, f, want_jac, fac, fac_t, n):
+        return ck.creep_forces(q, qt, self.dof, self._R, self._G, self._X, self._V, self._W, self.cw_body,
+                               self.cw_anchor, self.cw_off, self.cw_speed, self.cw_params, self.t0, f,
+                               self.cw_force, self.cw_y, self._cw_jac, want_jac, fac, fac_t, self._rows, self._cols,
+                               self._vals, n)
 
     def _force(self, mbs, t, itemNumber, q, q_t):
         n = self.size
@@ -118,9 +154,12 @@ class ContactElement:
 
     def _jacobian(self, mbs, t, itemNumber, q, q_t, fODE2, fODE2_t):
         n = self.size
-        c = ck.contact_jacobian(np.fromiter(q, np.float64, n), np.fromiter(q_t, np.float64, n), *self._args(),
-                                fODE2, fODE2_t, self._R, self._G, self._X, self._V, self._W,
+        qa, qta = np.fromiter(q, np.float64, n), np.fromiter(q_t, np.float64, n)
+        c = ck.contact_jacobian(qa, qta, *self._args(), fODE2, fODE2_t, self._R, self._G, self._X, self._V, self._W,
+                                self._jforce, self._jdisp, self._jvel, self._JD, self._JV,
                                 self._rows, self._cols, self._vals, 0)
+        if len(self.cw_body):
+            c = self._creep(qa, qta, self._f, True, fODE2, fODE2_t, c)
         mc = exu.MatrixContainer()
         mc.SetWithSparseMatrixCSR(n, n, np.column_stack((self._rows[:c], self._cols[:c], self._vals[:c])))
         return mc

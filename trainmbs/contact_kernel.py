@@ -9,13 +9,16 @@ f_z = k_z·d_z + c_z·(v_z − conv_z); +f acts on the rail point, −f on the w
 point on the deck is the quadratic interpolation of three mesh points (weights w_k): position
 Σ w_k (x_k + Φ_k q) plus the frame's translation, velocity Σ w_k Φ_k q̇ (material; the convective
 rates come in ``conv``); its generalised modal force is Σ w_k Φ_kᵀ f. Off the deck the rail point
-is the approach anchor on the track body.
+is the approach anchor on the track body. The wheel's velocity is its body's (relative to the
+travelling reference) plus ``vnom``, the reference's own velocity (the train's ṡ along the track).
 """
 from __future__ import annotations
 
 import numba as nb
 import numpy as np
 
+from .creep_kernel import wheelset_creep
+from .profile_kernel import _law as profile_law
 from .element_kernel import body_states, point_jacobian, point_state
 
 
@@ -66,10 +69,13 @@ def _law(i, d, dv, k, c, conv, hertz, F):
 
 
 @nb.njit(cache=True)
-def contact_forces(q, qt, dof, ref, body, r, on, nodes, w, pref, off, conv, k, c, hertz, shapes, m0, nm, t0, f0,
-                   R, G, X, V, W, f, force, disp):
-    """Generalised forces (added to f) of all contacts; each contact's connector force and
-    displacement are written to ``force``, ``disp`` (n × 3)."""
+def contact_forces(q, qt, dof, ref, body, r, on, nodes, w, pref, off, conv, vnom, k, c, hertz, shapes, m0, nm, t0, f0,
+                   prof, P_coef, P_state, P_shared, P_yk, P_sigma, P_scal, R, G, X, V, W, f, force, disp, vel,
+                   JD, JV):
+    """Generalised forces (added to f) of all contacts; each contact's connector force,
+    displacement and relative velocity are written to ``force``, ``disp``, ``vel`` (n × 3).
+    Contacts with ``prof`` set carry the profile law (``trainmbs.profile_kernel``, its arrays
+    indexed by contact; P_scal = clock, μ, c_z, table step)."""
     body_states(q, qt, dof, ref, R, G, X, V, W)
     pw = np.zeros(3)
     vw = np.zeros(3)
@@ -86,11 +92,18 @@ def contact_forces(q, qt, dof, ref, body, r, on, nodes, w, pref, off, conv, k, c
         _rail_state(i, q, qt, on, nodes, w, pref, shapes, m0, nm, t0, f0, pr, vr)
         for j in range(3):
             d[j] = pw[j] - pr[j] - off[i, j]
-            dv[j] = vw[j] - vr[j]
-        _law(i, d, dv, k, c, conv, hertz, F)
-        for j in range(3):
-            force[i, j] = F[j]
+            dv[j] = vw[j] + vnom[i, j] - vr[j]
             disp[i, j] = d[j]
+            vel[i, j] = dv[j]
+        if prof[i]:
+            profile_law(i, disp, vel, P_coef, P_state, P_shared, conv, P_yk[i], P_scal[0], P_sigma[i], P_scal[1],
+                        P_scal[2], P_scal[3], force, JD, JV, False)
+            for j in range(3):
+                F[j] = force[i, j]
+        else:
+            _law(i, d, dv, k, c, conv, hertz, F)
+            for j in range(3):
+                force[i, j] = F[j]
         # −F on the wheel point
         for j in range(3):
             jj = dof[b, j]
@@ -121,8 +134,9 @@ def contact_forces(q, qt, dof, ref, body, r, on, nodes, w, pref, off, conv, k, c
 
 
 @nb.njit(cache=True)
-def contact_jacobian(q, qt, dof, ref, body, r, on, nodes, w, pref, off, conv, k, c, hertz, shapes, m0, nm, t0, f0,
-                     fac, fac_t, R, G, X, V, W, rows, cols, vals, n):
+def contact_jacobian(q, qt, dof, ref, body, r, on, nodes, w, pref, off, conv, vnom, k, c, hertz, shapes, m0, nm, t0, f0,
+                     prof, P_coef, P_state, P_shared, P_yk, P_sigma, P_scal, fac, fac_t, R, G, X, V, W,
+                     force, disp, vel, JD, JV, rows, cols, vals, n):
     """Jacobian triplets (from n; returns the new count) of the contacts' part of the residual
     (−generalised forces): fac·∂/∂q + fac_t·∂/∂q̇ (the law's tangent at the current state)."""
     body_states(q, qt, dof, ref, R, G, X, V, W)
@@ -140,18 +154,27 @@ def contact_jacobian(q, qt, dof, ref, body, r, on, nodes, w, pref, off, conv, k,
     Br = np.zeros((3, nr))
     cr = np.zeros(nr, np.int64)
     cw = np.zeros(6, np.int64)
-    K = np.zeros(3)
+    K = np.zeros((3, 3))
     for i in range(body.shape[0]):
         b = body[i]
         point_state(b, r[i], R, X, V, W, zero, zero, pw, vw, rr)
         _rail_state(i, q, qt, on, nodes, w, pref, shapes, m0, nm, t0, f0, pr, vr)
         for j in range(3):
             d[j] = pw[j] - pr[j] - off[i, j]
-            dv[j] = vw[j] - vr[j]
-        kz = _law(i, d, dv, k, c, conv, hertz, F)
-        K[0] = 0.0
-        K[1] = fac * k[i, 1] + fac_t * c[i, 1]
-        K[2] = fac * kz + (fac_t * c[i, 2] if (kz != 0.0 or not hertz[i]) else 0.0)
+            dv[j] = vw[j] + vnom[i, j] - vr[j]
+            disp[i, j] = d[j]
+            vel[i, j] = dv[j]
+        K[:, :] = 0.0
+        if prof[i]:
+            profile_law(i, disp, vel, P_coef, P_state, P_shared, conv, P_yk[i], P_scal[0], P_sigma[i], P_scal[1],
+                        P_scal[2], P_scal[3], force, JD, JV, True)
+            for a in range(3):
+                for b2 in range(3):
+                    K[a, b2] = fac * JD[i, a, b2] + fac_t * JV[i, a, b2]
+        else:
+            kz = _law(i, d, dv, k, c, conv, hertz, F)
+            K[1, 1] = fac * k[i, 1] + fac_t * c[i, 1]
+            K[2, 2] = fac * kz + (fac_t * c[i, 2] if (kz != 0.0 or not hertz[i]) else 0.0)
         point_jacobian(b, rr, G, Bw)
         for j in range(6):
             cw[j] = dof[b, j]
@@ -190,10 +213,13 @@ def contact_jacobian(q, qt, dof, ref, body, r, on, nodes, w, pref, off, conv, k,
                         if cj < 0:
                             continue
                         v = 0.0
-                        for kk in range(1, 3):
+                        for kk in range(3):
                             ba = Bw[kk, x] if side_a == 0 else Br[kk, x]
-                            bb = Bw[kk, y] if side_b == 0 else Br[kk, y]
-                            v += ba * K[kk] * bb
+                            if ba == 0.0:
+                                continue
+                            for ll in range(3):
+                                bb = Bw[ll, y] if side_b == 0 else Br[ll, y]
+                                v += ba * K[kk, ll] * bb
                         if v != 0.0:
                             rows[n] = ri
                             cols[n] = cj
@@ -257,3 +283,89 @@ def place_contacts(s, sdot, line, seg, x0, x1, first, deck, anchor, rest, radius
         off[i, 2] = radius[i] + r[i]
         conv[i, 0] = sdot[i] * (slope_y + dry[i])
         conv[i, 1] = sdot[i] * (slope_z + dr[i])
+
+
+@nb.njit(cache=True)
+def creep_forces(q, qt, dof, R, G, X, V, W, body, anchor, off, speed, params, t0, f, force, ydisp, jac, want_jac,
+                 fac, fac_t, rows, cols, vals, n):
+    """The linear creep element of every wheelset (``trainmbs.creep_kernel.wheelset_creep``,
+    the law of ``trainmbs.lateral.add_wheelset_creep``): relative to its track line at ``anchor``
+    (moved with the track body), the wheelset's displacement, Tait–Bryan angles, velocity and
+    angular velocity; the law's 6-vector acts negated on the wheelset (force and moment, the
+    moment through Gᵀ on the angles); ``force`` (n × 6) and ``ydisp`` (n, the lateral
+    displacement from the track line [m]) receive each element's. Body states R … W must be
+    current (``contact_forces``).
+    With ``want_jac`` adds the Jacobian triplets from n and returns the new count."""
+    disp = np.zeros(3)
+    rot = np.zeros(3)
+    vel = np.zeros(3)
+    ang = np.zeros(3)
+    F = np.zeros(6)
+    J = np.zeros((6, 12))
+    for i in range(body.shape[0]):
+        b = body[i]
+        for k in range(3):
+            disp[k] = X[b, k] - anchor[i, k] - (q[t0 + k] if t0 >= 0 else 0.0)
+            vel[k] = V[b, k] - (qt[t0 + k] if t0 >= 0 else 0.0)
+            j = dof[b, 3 + k]
+            rot[k] = q[j] if j >= 0 else 0.0
+            ang[k] = W[b, k]
+        wheelset_creep(disp, rot, vel, ang, off[i], speed[i], params[i], F, J)
+        ydisp[i] = disp[1]
+        for k in range(6):
+            force[i, k] = F[k]
+        for k in range(3):
+            j = dof[b, k]
+            if j >= 0:
+                f[j] -= F[k]
+            j = dof[b, 3 + k]
+            if j >= 0:
+                f[j] -= G[b, 0, k] * F[3] + G[b, 1, k] * F[4] + G[b, 2, k] * F[5]
+        if not want_jac:
+            continue
+        # LHS rows: translations +F, angles +Gᵀ·M; columns: u (disp), a (rot), u̇ (vel), ȧ (ω = G·ȧ)
+        for x in range(6):
+            rj = dof[b, x]
+            if rj < 0:
+                continue
+            for y in range(6):
+                cj = dof[b, y]
+                if cj < 0:
+                    continue
+                v = 0.0
+                for m in range(6):
+                    gm = 0.0
+                    if x < 3:
+                        gm = 1.0 if m == x else 0.0
+                    elif m >= 3:
+                        gm = G[b, m - 3, x - 3]
+                    if gm == 0.0:
+                        continue
+                    if y < 3:
+                        dq = fac * J[m, y] + fac_t * J[m, 6 + y]
+                    else:
+                        dq = fac * J[m, y]
+                        for z in range(3):
+                            dq += fac_t * J[m, 9 + z] * G[b, z, y - 3]
+                    v += gm * dq
+                if v != 0.0:
+                    rows[n] = rj
+                    cols[n] = cj
+                    vals[n] = v
+                    n += 1
+            if t0 >= 0:
+                for y in range(3):
+                    v = 0.0
+                    for m in range(6):
+                        gm = 0.0
+                        if x < 3:
+                            gm = 1.0 if m == x else 0.0
+                        elif m >= 3:
+                            gm = G[b, m - 3, x - 3]
+                        v -= gm * (fac * J[m, y] + fac_t * J[m, 6 + y])
+                    if v != 0.0:
+                        rows[n] = rj
+                        cols[n] = t0 + y
+                        vals[n] = v
+                        n += 1
+    return n

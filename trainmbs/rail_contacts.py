@@ -88,9 +88,11 @@ class RailContacts(Feature):
         self.dy: np.ndarray | None = None      # lateral wheel–rail displacement histories [m] of the last collect
         self.element = None                    # the ContactElement, set by the assembly
         self._tables = None
+        self.rel = self.vrel = np.zeros((0, 3))
         self._rec_t: list[float] = []
         self._rec_f: list[np.ndarray] = []
         self._rec_d: list[np.ndarray] = []
+        self._rec_cw: list[np.ndarray] = []
 
     def add(self, contact: ContactInfo) -> int:
         """Add a contact; returns its index."""
@@ -134,6 +136,9 @@ class RailContacts(Feature):
         el = self.element
         if not static:
             self.record()
+            # each wheel relative to its rail under the offsets and rates the state was solved with
+            self.rel, self.vrel = el.disp.copy(), el.vel.copy()
+            self.vrel[:, 1:] -= el.conv
         if self._tables is None:
             self._tables = self._line_tables()
         line, seg, x0, x1, first, deck, anchor, rest, radius, groups = self._tables
@@ -149,6 +154,9 @@ class RailContacts(Feature):
         ck.place_contacts(s_c, sdot, line, seg, x0, x1, first, deck, anchor, rest, radius, *irr,
                           el.points, el.shapes, qm, len(qm), el.on, el.nodes, el.w, el.pref, el.off, el.conv)
         self._s, self._r, self._ry, self._ry_rate = s_c, irr[0], irr[2], sdot * irr[3]
+        # the wheels move with their train's reference, also in static solutions (the velocity the
+        # creepages see); straight tracks along x
+        el.vnom[:, 0] = self.speeds(t)
 
     def _line_tables(self) -> tuple:
         """The rail lines of all contacts concatenated for ``place_contacts`` and each contact's
@@ -193,10 +201,28 @@ class RailContacts(Feature):
         if self._rec_t and t <= self._rec_t[-1]:
             # a step retried with a smaller size starts from the same state again
             while self._rec_t and t <= self._rec_t[-1]:
-                self._rec_t.pop(), self._rec_f.pop(), self._rec_d.pop()
+                self._rec_t.pop(), self._rec_f.pop(), self._rec_d.pop(), self._rec_cw.pop()
         self._rec_t.append(t)
         self._rec_f.append(el.force.copy())
         self._rec_d.append(el.disp.copy())
+        self._rec_cw.append(np.column_stack((el.cw_force, el.cw_y)))
+
+    def recorded(self, rows: list[np.ndarray], t: np.ndarray) -> np.ndarray:
+        """Recorded per-step arrays ``rows`` on the time grid t [s] (NaN where no state was
+        recorded at that time)."""
+        rt = np.array(self._rec_t)
+        shape = rows[0].shape if rows else (0,)
+        if not len(rt):
+            return np.full((len(t), *shape), np.nan)
+        k = np.clip(np.searchsorted(rt, t - 1e-9), 0, len(rt) - 1)
+        out = np.array(rows)[k]
+        out[np.abs(rt[k] - t) > 1e-7] = np.nan
+        return out
+
+    def creep_rows(self, t: np.ndarray) -> np.ndarray:
+        """The creep elements' recorded force and moment (6) and lateral displacement (1) on the
+        grid t [s] (nt × n_creep × 7)."""
+        return self.recorded(self._rec_cw, t)
 
     def lift(self, i: int) -> float:
         """Vertical connector displacement [m] of contact i at the last evaluation."""
@@ -211,13 +237,8 @@ class RailContacts(Feature):
         raw.tracks = np.array([c.track.index for c in self.contacts], int)
         raw.rails = np.array([c.rail for c in self.contacts], int)
         self.record(final=True)
-        rt = np.array(self._rec_t)
-        k = np.clip(np.searchsorted(rt, t - 1e-9), 0, max(len(rt) - 1, 0))
-        ok = (len(rt) > 0) & (np.abs(rt[k] - t) < 1e-7) if len(rt) else np.zeros(len(t), bool)
-        F = np.array(self._rec_f).reshape(-1, n, 3)[k] if len(rt) else np.zeros((len(t), n, 3))
-        D = np.array(self._rec_d).reshape(-1, n, 3)[k] if len(rt) else np.zeros((len(t), n, 3))
-        F[~ok] = np.nan
-        D[~ok] = np.nan
+        F = self.recorded(self._rec_f, t).reshape(len(t), n, 3)
+        D = self.recorded(self._rec_d, t).reshape(len(t), n, 3)
         raw.Q, raw.gap, raw.Y = np.zeros((len(t), n)), np.zeros((len(t), n)), np.zeros((len(t), n))
         self.dy = D[:, :, 1].copy()
         for i, c in enumerate(self.contacts):

@@ -167,119 +167,83 @@ class ProfileWheelLaw:
 
 
 class ProfileContacts:
-    """All profile-contact wheels of a model (or a rig) and their per-step explicit state.
+    """All profile-contact wheels of a model (or a rig) and their per-step explicit state, as the
+    arrays the contact element's kernel reads (``trainmbs.profile_kernel``, indexed by wheel).
 
-    ``add_wheelset`` creates the two wheel laws of a wheelset (Euler-parameter node ``node``) for
-    the wheel markers ``markers`` (left, right); after the :class:`trainmbs.contact.RailContact` of
-    each wheel exists, ``attach`` binds it. ``update(mbs, t)`` reads every wheel's and rail point's
-    position and velocity (marker outputs), and sets ψ, ρ̄, the speed, the table segments, which
-    contact points the step evaluates and their explicit state; ``y`` and ``gap`` hold each wheel's
-    lateral position relative to its rail [m] and its gap above the rail (negative = compression)
-    [m] at the last update."""
+    ``add_wheelset`` registers a wheelset's two wheels (left, right) with its travel direction and
+    speed profile. ``update(t, rel, vrel, psi, psid)`` takes every wheel's position and velocity
+    relative to its rail point (the contact connector's displacement and its velocity less the
+    convective rail rates), and each wheelset's yaw ψ [rad] and yaw rate [rad/s] at the step start,
+    and sets ψ, ρ̄, the speed, the table segments, which contact points the step evaluates and their
+    explicit state; ``y`` and ``gap`` hold each wheel's lateral position relative to its rail [m]
+    and its gap above the rail (negative = compression) [m] at the last update."""
 
     def __init__(self, table: WheelTable, settings: WheelContactSettings = WheelContactSettings()) -> None:
         self.table, self.settings = table, settings
-        self.wheelsets: list[dict] = []
-        self.wheels: list[tuple[ProfileWheelLaw, int, object]] = []   # law, wheel marker, RailContact
+        nb = table.n_branches
+        self.n_wheelsets = 0
         self.y = np.zeros(0)
         self.gap = np.zeros(0)
         self._t_last = 0.0
-        # per wheel, fixed at build time: side σ, direction, wheelset
-        self._sigma, self._direction, self._wheelset = np.zeros(0), np.zeros((0, 1)), np.zeros(0, int)
+        self.sigma = np.zeros(0)                  # per wheel: +1 left, −1 right
+        self._direction, self._wheelset = np.zeros((0, 1)), np.zeros(0, int)
         self.segments = np.zeros(0, int)          # each wheel's current table segment
-        self.active = np.zeros((0, table.n_branches), bool)   # contact points evaluated in the step
+        self.active = np.zeros((0, nb), bool)     # contact points evaluated in the step
         self.missed = 0           # contact points found in penetration when they entered the step
-        self._applied = np.zeros((0, 4))   # per wheel: rail offsets (y, z) and rates at the last update
-        # bound at the first update (after every wheel's rail contact is attached): per wheel its rail
-        # contact, wheel marker, whether its approach rail point is at rest and that point's position;
-        # per wheelset its Euler-parameter coordinate indices and reference values
-        self._bound = False
-        self._rails: list = []
-        self._wheel_markers: list[int] = []
-        self._still, self._still_pos = np.zeros(0, bool), np.zeros((0, 3))
-        self._ep, self._ref = np.zeros((0, 4), int), np.zeros((0, 4))
-        # per wheelset, fixed at build time: direction, index of its train's speed profile; the
-        # shared values last set
-        self._ws_direction, self._ws_profile, self._shared = np.zeros(0), np.zeros(0, int), np.zeros((0, 4))
+        self._ws_direction, self._ws_profile = np.zeros(0), np.zeros(0, int)
         self._profiles: list = []
-        self._explicit = np.zeros((0, table.n_branches, len(EXPLICIT)))
+        # the kernel's arrays (per wheel)
+        self.coef = np.zeros((0, nb, len(LAW_COEFFICIENTS)))
+        self.state = np.zeros((0, nb, len(EXPLICIT)))
+        self.shared = np.zeros((0, 4))
+        self.yk = np.zeros(0)
 
-    def add_wheelset(self, mbs: exu.MainSystem, node: int, markers: tuple[int, int], profile, direction: int,
-                     clock) -> tuple[ProfileWheelLaw, ProfileWheelLaw]:
-        n = len(self.wheelsets)
-        shared = {k: esym.Real(f"{k}_{id(self)}_{n}", 0.0) for k in ("psi", "rho_mean", "vs", "inv_v")}
-        ref = np.asarray(mbs.GetNode(node)["referenceCoordinates"], float)[3:7]
-        self.wheelsets.append(dict(node=node, ref=ref, shared=shared))
-        self._bound = False
+    @property
+    def scalars(self) -> tuple[float, float, float]:
+        """μ, contact damping c_z [N·s/m] and the table step [m] of the kernel."""
+        return self.settings.friction, self.settings.damping, float(self.table.y[1] - self.table.y[0])
+
+    def add_wheelset(self, profile, direction: int) -> tuple[int, int]:
+        """Register a wheelset running with speed ``profile`` in ``direction``; its wheel indices."""
+        n = self.n_wheelsets
+        self.n_wheelsets += 1
         self._ws_direction = np.append(self._ws_direction, float(direction))
-        self._shared = np.vstack([self._shared, np.full(4, np.nan)])
         known = [k for k, p in enumerate(self._profiles) if p is profile]
         if not known:
             self._profiles.append(profile)
         self._ws_profile = np.append(self._ws_profile, known[0] if known else len(self._profiles) - 1)
-        laws = tuple(ProfileWheelLaw(mbs, self.table, side, shared, direction, clock, self.settings)
-                     for side in (0, 1))
         centre = int(self.table.segments(np.array([0.0]))[0])
-        for law, marker in zip(laws, markers):
-            law.set_coefficients(self.table.coefficients[centre], range(self.table.n_branches))
-            self.wheels.append((law, marker, None))
-        nw, nb = len(self.wheels), self.table.n_branches
-        self.y, self.gap = np.zeros(nw), np.zeros(nw)
-        self._sigma = np.array([w.sigma for w, _, _ in self.wheels])
-        self._wheelset = np.repeat(np.arange(len(self.wheelsets)), 2)
+        nw0 = len(self.sigma)
+        self.sigma = np.append(self.sigma, [1.0, -1.0])
+        self._wheelset = np.append(self._wheelset, [n, n]).astype(int)
         self._direction = self._ws_direction[self._wheelset][:, None]
-        self.segments = np.append(self.segments, [centre, centre])
-        self.active = np.zeros((nw, nb), bool)
-        self._explicit = np.zeros((nw, nb, len(EXPLICIT)))
-        return laws
+        self.segments = np.append(self.segments, [centre, centre]).astype(int)
+        nw, nb = len(self.sigma), self.table.n_branches
+        self.y, self.gap = np.zeros(nw), np.zeros(nw)
+        self.active = np.vstack([self.active, np.zeros((2, nb), bool)])
+        self.coef = np.concatenate([self.coef, np.zeros((2, nb, len(LAW_COEFFICIENTS)))])
+        self.state = np.concatenate([self.state, np.zeros((2, nb, len(EXPLICIT)))])
+        self.state[nw0:, :, EXPLICIT.index("cos")] = 1.0
+        self.shared = np.vstack([self.shared, np.zeros((2, 4))])
+        self.yk = np.append(self.yk, [0.0, 0.0])
+        self._set_coefficients(np.arange(nw0, nw), np.ones((2, nb), bool))
+        return nw0, nw0 + 1
 
-    def attach(self, law: ProfileWheelLaw, rail_contact) -> None:
-        """Bind the rail contact that carries ``law``."""
-        for i, (w, m, _) in enumerate(self.wheels):
-            if w is law:
-                self.wheels[i] = (w, m, rail_contact)
+    def _set_coefficients(self, wheels: np.ndarray, branches: np.ndarray) -> None:
+        """Load y_k and the law's coefficients of each wheel's current segment into the kernel's
+        arrays, for the branches flagged in ``branches`` (wheels × branches)."""
+        rows = self.table.coefficients[self.segments[wheels]]
+        nc = len(BRANCH_COEFFICIENTS)
+        self.yk[wheels] = rows[:, 0]
+        cols = np.array([_COLUMN[k] for k in LAW_COEFFICIENTS])
+        for b in range(self.table.n_branches):
+            sel = branches[:, b]
+            if np.any(sel):
+                w = wheels[sel]
+                self.coef[w, b, :] = rows[sel][:, 1 + b * nc + cols]
 
-    def _bind(self, mbs: exu.MainSystem) -> None:
-        """Per-wheel and per-wheelset lookups that stay fixed during a run (rail points on fixed
-        ground, without an earthquake drive, are read once: they are at rest)."""
-        self._rails = [w[2] for w in self.wheels]
-        self._wheel_markers = [w[1] for w in self.wheels]
-        self._still = np.array([mbs.GetObject(mbs.GetMarker(rc.ground_marker)["bodyNumber"])["objectType"] == "Ground"
-                                for rc in self._rails])
-        self._still_pos = np.array([mbs.GetMarkerOutput(rc.ground_marker, exu.OutputVariableType.Position)
-                                    for rc in self._rails])
-        self._ep = np.array([int(mbs.GetNodeODE2Index(ws["node"])) for ws in self.wheelsets])[:, None] + np.arange(3, 7)
-        self._ref = np.array([ws["ref"] for ws in self.wheelsets])
-        self._bound = True
-
-    def update(self, mbs: exu.MainSystem, t: float) -> None:
-        pos_t, vel_t = exu.OutputVariableType.Position, exu.OutputVariableType.Velocity
-        out = mbs.GetMarkerOutput
-        if not self._bound:
-            self._bind(mbs)
-        rails = self._rails
-        rel = np.array([out(m, pos_t) for m in self._wheel_markers])
-        vrel = np.array([out(m, vel_t) for m in self._wheel_markers])
-        moving = [i for i, rc in enumerate(rails) if rc.on_bridge or not self._still[i]]
-        rail_pos, rail_vel = self._still_pos.copy(), np.zeros_like(rel)
-        if moving:
-            markers = [rails[i].point.bridge_marker if rails[i].on_bridge else rails[i].ground_marker for i in moving]
-            rail_pos[moving] = [out(m, pos_t) for m in markers]
-            rail_vel[moving] = [out(m, vel_t) for m in markers]
-        rel -= rail_pos
-        vrel -= rail_vel
-        # relative to the (irregular) rail: the rail offsets and rates under which this state was
-        # solved (those of the last update: the contact points have already moved on to the coming
-        # step's, which differ by the irregularity over one step, ~0.1 mm at 300 km/h)
-        applied = np.array([(rc.ry, rc.offset_z + rc.r, *rc.convective) for rc in rails])
-        if len(self._applied) != len(applied):
-            self._applied = applied
-        rel[:, 1:] -= self._applied[:, :2]
-        vrel[:, 1:] -= self._applied[:, 2:]
-        self._applied = applied
-        q = np.asarray(mbs.systemData.GetODE2Coordinates())
-        qd = np.asarray(mbs.systemData.GetODE2Coordinates_t())
-        tab, sigma, direction, per = self.table, self._sigma, self._direction, self._wheelset
+    def update(self, t: float, rel: np.ndarray, vrel: np.ndarray, psi_ws: np.ndarray, psid_ws: np.ndarray) -> None:
+        tab, sigma, direction, per = self.table, self.sigma, self._direction, self._wheelset
         u = sigma * rel[:, 1]
         # the segment where the wheel will be in the middle of the coming step (less extrapolation)
         h = min(max(t - self._t_last, 0.0), 0.01)            # the step (from the last update)
@@ -294,10 +258,11 @@ class ProfileContacts:
         if h > 0:
             self.missed += int(np.count_nonzero(active & ~self.active & (gap < 0)))
         # coefficients of the new segment, or of a contact point coming into the step
-        moved = seg != self.segments
-        for i in np.nonzero(moved | np.any(active & ~self.active, axis=1))[0]:
-            self.wheels[i][0].set_coefficients(tab.coefficients[seg[i]], np.nonzero(active[i])[0])
+        moved = (seg != self.segments) | np.any(active & ~self.active, axis=1)
         self.segments, self.active = seg, active
+        if np.any(moved):
+            idx = np.nonzero(moved)[0]
+            self._set_coefficients(idx, active[idx])
         pen = np.maximum(-gap, 0.0)
         # (a wheel beyond the table's ends, e.g. derailing, gets its end values continued linearly:
         # held within the table's range of contact angles and to non-negative stiffnesses)
@@ -306,21 +271,15 @@ class ProfileContacts:
         normal = stiff * cos ** 1.5 * pen ** 1.5
         f11 = v["k11"] * normal ** (2.0 / 3.0)
         self.y, self.gap = rel[:, 1], rel[:, 2] - v["height"].max(axis=1)
-        # per wheelset: yaw ψ and rate ψ̇ from the Euler parameters, free-rolling ρ̄ (Σ f11·ξx = 0),
-        # the forward speed's V·sgn and 1/|V|
-        e0, e1, e2, e3 = (self._ref + q[self._ep]).T
-        d0, d1, d2, d3 = qd[self._ep].T
+        # per wheelset: yaw ψ and rate ψ̇, free-rolling ρ̄ (Σ f11·ξx = 0), the forward speed's
+        # V·sgn and 1/|V|
         den = f11.reshape(-1, 2 * f11.shape[1]).sum(axis=1)
         speed = np.array([abs(float(p.velocity(t))) for p in self._profiles])
         vabs = np.maximum(speed[self._ws_profile], 0.1)
-        state = np.stack([np.arctan2(2 * (e0 * e3 + e1 * e2), 1 - 2 * (e2 * e2 + e3 * e3)),
-                          2 * (-e3 * d0 - e2 * d1 + e1 * d2 + e0 * d3),
+        state = np.stack([psi_ws, psid_ws,
                           (f11 * v["rho"]).reshape(len(den), -1).sum(axis=1) / np.where(den > 0, den, 1.0),
                           self._ws_direction * vabs, 1.0 / vabs], axis=1)
-        shared = state[:, [0, 2, 3, 4]]
-        for k, j in zip(*np.nonzero(shared != self._shared)):
-            self.wheelsets[k]["shared"][("psi", "rho_mean", "vs", "inv_v")[j]].SetValue(float(shared[k, j]))
-        self._shared = shared
+        self.shared[:] = state[per][:, [0, 2, 3, 4]]
         psi, psid, rho_mean, vs, inv_v = (state[per, j:j + 1] for j in range(5))
         xi_x = (vrel[:, 0:1] - vs * (1.0 + v["rho"] - rho_mean)) * inv_v
         xi_y = (vrel[:, 1:2] - vs * psi) * inv_v / cos
@@ -331,13 +290,11 @@ class ProfileContacts:
         # the points not evaluated in the step keep their old values (only the gate changes)
         # (changes below 1e-4 of the value, or 1e-6 of the largest of its kind, are skipped)
         scale = np.abs(new).max(axis=(0, 1))
-        changed = (np.abs(new - self._explicit) > 1e-4 * np.abs(new) + 1e-6 * scale) & active[..., None]
-        changed[..., 0] = new[..., 0] != self._explicit[..., 0]
-        for i, k, j in zip(*np.nonzero(changed)):
-            self.wheels[i][0].state[k][EXPLICIT[j]].SetValue(float(new[i, k, j]))
-        self._explicit = np.where(changed, new, self._explicit)
+        changed = (np.abs(new - self.state) > 1e-4 * np.abs(new) + 1e-6 * scale) & active[..., None]
+        changed[..., 0] = new[..., 0] != self.state[..., 0]
+        self.state[:] = np.where(changed, new, self.state)
 
     def derailed(self) -> int | None:
         """Index of a wheel whose flange tip has passed the rail crown, if any."""
-        over = np.nonzero(self._sigma * self.y > self.table.y_derail)[0]
+        over = np.nonzero(self.sigma * self.y > self.table.y_derail)[0]
         return int(over[0]) if over.size else None

@@ -64,8 +64,17 @@ class WheelRailModel(Feature):
         """The connector set-up of each of ``car``'s contact points (in their order)."""
         return [ContactSetup(cp.law, True, None, float(cp.y - self.rail_line(train, cp).y)) for cp in car.contacts]
 
+    def add_elements(self, builder, car: CarModel, train: Train) -> None:
+        """Before the train element is made: the model's own linear elements of ``car`` (through
+        the element builder ``builder``, ``trainmbs.train_element.ElementBuilder``)."""
+
+    def creep_elements(self) -> list[tuple[int, tuple[float, float, float], np.ndarray]]:
+        """The model's linear creep elements for the contact element: (wheelset body, track-line
+        anchor [m], kernel parameter row) each (``trainmbs.creep_kernel``)."""
+        return []
+
     def add_car(self, car: CarModel, train: Train, contacts: list[ContactInfo]) -> None:
-        """After ``car``'s contacts exist: the model's own elements of the car."""
+        """After ``car``'s contacts exist (the contact element is made): the model's bookkeeping."""
         self.contacts.extend(contacts)
 
     def wheel_lift(self, c: ContactInfo, dy: np.ndarray, dz: np.ndarray) -> np.ndarray:
@@ -111,15 +120,11 @@ class WheelRailModel(Feature):
 CENTRE_GUIDANCE_K, CENTRE_GUIDANCE_C = 1e8, 4e5
 
 
-def guide_wheelset_centres(model: Model, car: CarModel, train: Train) -> None:
-    """Longitudinal guidance of every wheelset centre of ``car`` to its track coordinate s(t)
-    (the lateral models free the wheels' own contacts along the rail)."""
-    import exudyn.itemInterface as eii
-
-    from ..contact import add_guidance
-    mbs, geom = model.mbs, model.geometry(train.track)
-    anchor = [float(v) for v in geom.position(0.0)[0] + car.vehicle.wheel_radius * geom.frame(0.0)[2][0]]
+def guide_wheelset_centres(builder, car: CarModel) -> None:
+    """Longitudinal guidance of every wheelset centre of ``car`` to its track coordinate s(t) (the
+    lateral models free the wheels' own contacts along the rail): a spring–damper along x to the
+    centre's reference position in the track frame, which moves with the train."""
     for ws in car.wheelsets():
-        mc = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=ws.body, localPosition=[0.0, 0.0, 0.0]))
-        mg = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=model.ground, localPosition=anchor))
-        add_guidance(mbs, mg, mc, ws.position[0], CENTRE_GUIDANCE_K, CENTRE_GUIDANCE_C, model.guidance(train))
+        anchor = builder.frame_point(builder.layout.ref[ws.body])
+        builder.spring(anchor, builder.marker(ws, (0.0, 0.0, 0.0)), (CENTRE_GUIDANCE_K, 0.0, 0.0),
+                       (CENTRE_GUIDANCE_C, 0.0, 0.0))

@@ -7,12 +7,10 @@ from __future__ import annotations
 import dataclasses
 from typing import TYPE_CHECKING
 
-import exudyn as exu
-import exudyn.itemInterface as eii
 import numpy as np
 
 from ..histories import RawHistories
-from ..lateral import add_wheelset_creep, creep_parameters_from_profiles
+from ..lateral import creep_parameters_from_profiles
 from ..vehicle_kinds import GRAVITY
 from .base import ContactSetup, WheelRailModel, guide_wheelset_centres
 
@@ -49,53 +47,58 @@ class LinearCreep(WheelRailModel):
 
     def __init__(self, model) -> None:
         super().__init__(model)
-        self.elements: list[tuple[int, ContactInfo, ContactInfo]] = []   # creep connector, left, right contact
-        self._keep: list = []
-        self._sensors: list = []
+        self._creep: list[tuple[int, tuple[float, float, float], np.ndarray]] = []
+        self._trains: list[Train] = []                 # the train of each creep element
+        self.elements: list[tuple[int, ContactInfo, ContactInfo]] = []   # creep element, left, right contact
 
     def setup(self, car: CarModel, train: Train) -> list[ContactSetup]:
-        self._params = car_creep_parameters(car)          # the car's, used by add_car next
+        self._params = car_creep_parameters(car)          # the car's, used by add_elements next
         return creep_contact_setups(self, car, train, self._params)
+
+    def add_elements(self, builder, car: CarModel, train: Train) -> None:
+        from ..creep_kernel import creep_kernel_parameters
+        guide_wheelset_centres(builder, car)
+        p, geom = self._params, self.model.geometry(train.track)
+        self.flange_clearance = p.flange_clearance
+        row = creep_kernel_parameters([(p, train.direction)])[0]
+        for ws in car.wheelsets():
+            anchor = (0.0, float(geom.centre_y), float(geom.rail_z + car.vehicle.wheel_radius))
+            self._creep.append((ws.body, anchor, row))
+            self._trains.append(train)
+
+    def creep_elements(self) -> list[tuple[int, tuple[float, float, float], np.ndarray]]:
+        return self._creep
 
     def add_car(self, car: CarModel, train: Train, contacts: list[ContactInfo]) -> None:
         super().add_car(car, train, contacts)
-        guide_wheelset_centres(self.model, car, train)
-        p, geom = self._params, self.model.geometry(train.track)
-        self.flange_clearance = p.flange_clearance
-        for k, ws in enumerate(car.wheelsets()):
-            conn, fn = add_wheelset_creep(self.model.mbs, ws.body, self.model.ground, geom.centre_y,
-                                          geom.rail_z + car.vehicle.wheel_radius, p, train.profile, train.direction,
-                                          self.model.laws.clock)
-            self._keep.append(fn)
-            self.elements.append((conn, contacts[2 * k], contacts[2 * k + 1]))
+        first = len(self.elements)
+        for k in range(len(contacts) // 2):
+            self.elements.append((first + k, contacts[2 * k], contacts[2 * k + 1]))
 
     def update(self, t: float, static: bool) -> None:
-        if self.model.irregularity is None:
+        el, rc = self.model.element, self.model.rail_contacts
+        if not len(el.cw_body):
             return
-        # the wheelset's track line follows the mean lateral rail position and rate
-        for conn, left, right in self.elements:
-            cl, cr = left.contact, right.contact
-            ry, rate = 0.5 * (cl.ry + cr.ry), 0.5 * (cl.ry_rate + cr.ry_rate)
-            self.model.mbs.SetObjectParameter(conn, "offset", [0.0, float(ry), 0.0, float(rate), 0.0, 0.0])
-
-    def add_sensors(self, mbs: exu.MainSystem) -> None:
-        def sensor(conn: int, kind: exu.OutputVariableType) -> int:
-            return mbs.AddSensor(eii.SensorObject(objectNumber=conn, outputVariableType=kind, storeInternal=True))
-        self._sensors = [(sensor(conn, exu.OutputVariableType.ForceLocal), sensor(conn, exu.OutputVariableType.DisplacementLocal))
-                         for conn, _, _ in self.elements]
+        if not hasattr(self, "_pairs"):
+            self._pairs = np.array([(left.contact.index, right.contact.index) for _, left, right in self.elements], int)
+        # the track line follows the mean lateral rail position and rate at the wheelset
+        el.cw_off[:, 1] = 0.5 * (rc._ry[self._pairs[:, 0]] + rc._ry[self._pairs[:, 1]])
+        el.cw_off[:, 3] = 0.5 * (rc._ry_rate[self._pairs[:, 0]] + rc._ry_rate[self._pairs[:, 1]])
+        el.cw_speed[:] = [float(tr.profile.velocity(0.0 if static else t)) for tr in self._trains]
 
     def collect(self, raw: RawHistories, rows: Rows) -> None:
         if not self.elements:
             return
+        cw = self.model.rail_contacts.creep_rows(raw.t)
         index = {id(c): i for i, c in enumerate(self.model.contacts)}
         irregularity = self.model.irregularity
         lateral = []
-        for (force, disp), (_, left, right) in zip(self._sensors, self.elements):
+        for k, left, right in self.elements:
             # lateral force of the rails on the wheelset, shared equally by its two wheels
-            fy = -rows(force)[:, 1]
+            fy = -cw[:, k, 1]
             il, ir = index[id(left)], index[id(right)]
             raw.Y[:, il] = raw.Y[:, ir] = 0.5 * fy
-            lat = rows(disp)[:, 1].copy()
+            lat = cw[:, k, 6].copy()
             if irregularity is not None:        # relative to the actual (irregular) rails
                 for c, i in ((left, il), (right, ir)):
                     lat -= 0.5 * irregularity(c.track.index, c.rail, raw.s[:, i])[2]

@@ -1,7 +1,8 @@
 """The full wheel–rail contact: S1002 wheels on 60E1 rails at 1:40, per wheel in its own contact
 plane on the moving rail point of the deck or the approach — multi-point Hertz normal forces, Kalker
 creep with spin and Shen–Hedrick–Elkins saturation, flange contact and climb
-(``trainmbs.wheel_contact``; the compiled laws and their per-step explicit state)."""
+(``trainmbs.wheel_contact``: the law and its per-step explicit state; evaluated in the contact
+element by ``trainmbs.profile_kernel``)."""
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
@@ -34,33 +35,60 @@ class ProfileContact(WheelRailModel):
         self.profile = ProfileContacts(wheel_table())
         self.flange_clearance = self.profile.table.y_flange
         self.pairs: list[tuple[ContactInfo, ContactInfo]] = []    # (left, right) contact per wheelset
+        self._wheel = np.zeros(0, int)        # each of this model's contacts: its wheel
+        self._index = np.zeros(0, int)        # each wheel: its contact in the element
+        self._ws_body: list[int] = []         # each wheelset: its body
 
     def setup(self, car: CarModel, train: Train) -> list[ContactSetup]:
         setups = creep_contact_setups(self, car, train, car_creep_parameters(car))
-        laws = []
-        for k, ws in enumerate(car.wheelsets()):
-            markers = (car.contacts[2 * k].marker, car.contacts[2 * k + 1].marker)
-            laws.extend(self.profile.add_wheelset(self.model.mbs, ws.node, markers, train.profile, train.direction,
-                                                  self.model.laws.clock))
+        wheels = []
+        for ws in car.wheelsets():
+            wheels.extend(self.profile.add_wheelset(train.profile, train.direction))
+            self._ws_body.append(ws.body)
         # the profile contact takes the wheel's actual position relative to its rail
-        return [ContactSetup(s.law, False, law, 0.0) for s, law in zip(setups, laws)]
+        return [ContactSetup(s.law, False, ("profile", w), 0.0) for s, w in zip(setups, wheels)]
+
+    def add_elements(self, builder, car: CarModel, train: Train) -> None:
+        guide_wheelset_centres(builder, car)
 
     def add_car(self, car: CarModel, train: Train, contacts: list[ContactInfo]) -> None:
         super().add_car(car, train, contacts)
-        for c in contacts:
-            self.profile.attach(c.contact.wheel_law, c.contact)
         self.pairs.extend((contacts[2 * k], contacts[2 * k + 1]) for k in range(len(contacts) // 2))
-        guide_wheelset_centres(self.model, car, train)
+        self._wheel = np.array([c.contact.wheel_law[1] for c in self.contacts], int)
+        self._index = np.zeros(len(self._wheel), int)
+        self._index[self._wheel] = [c.contact.index for c in self.contacts]
+        el = self.model.element
+        el.prof[self._index] = True
+        el.P_sigma[self._index] = self.profile.sigma[:len(self._index)]
+        el.P_scal[1:] = self.profile.scalars
+
+    def _update(self, t: float, static: bool) -> None:
+        """The explicit state at the current state (the step start), into the element's arrays."""
+        el, rc, tr = self.model.element, self.model.rail_contacts, self.model.train
+        if static:
+            el.evaluate()
+            rel, vrel = el.disp[self._index], el.vel[self._index] - np.column_stack(
+                (np.zeros(len(self._index)), el.conv[self._index]))
+        else:
+            rel, vrel = rc.rel[self._index], rc.vrel[self._index]
+        q, qt = tr.state()
+        yaw = np.array([tr.dof[b, 5] for b in self._ws_body], int)
+        psi = np.where(yaw >= 0, q[np.maximum(yaw, 0)], 0.0)
+        psid = np.where(yaw >= 0, qt[np.maximum(yaw, 0)], 0.0)
+        prof = self.profile
+        prof.update(t, rel, vrel, psi, psid)
+        idx = self._index
+        el.P_coef[idx], el.P_state[idx], el.P_shared[idx], el.P_yk[idx] = prof.coef, prof.state, prof.shared, prof.yk
+        el.P_scal[0] = 0.0 if static else 1.0
 
     def update(self, t: float, static: bool) -> None:
-        mbs = self.model.mbs
-        if mbs.systemIsConsistent:            # also between static solutions
-            self.profile.update(mbs, t)
+        if self.model.mbs.systemIsConsistent and len(self._index):     # also between static solutions
+            self._update(t, static)
 
     def wheel_lift(self, c: ContactInfo, dy: np.ndarray, dz: np.ndarray) -> np.ndarray:
         """dz − h(u): the wheel centre's height above its rigid-contact position."""
-        law = c.contact.wheel_law
-        return dz - law.table.height_at(law.sigma * np.asarray(dy))[0]
+        sigma = self.profile.sigma[c.contact.wheel_law[1]]
+        return dz - self.profile.table.height_at(sigma * np.asarray(dy))[0]
 
     def lateral_force(self, c: ContactInfo, dy: np.ndarray, force: np.ndarray | None) -> np.ndarray:
         return -force[:, 1]
@@ -84,8 +112,7 @@ class ProfileContact(WheelRailModel):
         k = prof.derailed()
         i = int(np.argmax(prof.gap)) if k is None else k
         if k is not None or prof.gap[i] > self.model.derailment_lift:
-            rc = prof.wheels[i][2]
-            label = next(c.point.label for c in self.contacts if c.contact is rc)
+            label = next(c.point.label for c in self.contacts if c.contact.wheel_law[1] == i)
             how = (f"climbed over the rail (flange tip past the rail crown, lateral {1e3 * prof.y[i]:.1f} mm)"
                    if k is not None else f"lifted {1e3 * prof.gap[i]:.1f} mm")
             raise Derailment(f"{label} {how} at t = {t:.3f} s",
@@ -94,11 +121,13 @@ class ProfileContact(WheelRailModel):
     def static_positions(self) -> list:
         """Place the wheels at their current positions: their table segments and the contact points
         the law evaluates (the static solver calls no PreStep)."""
-        self.profile.update(self.model.mbs, 0.0)
+        self._update(0.0, True)
         return self.profile.segments.tolist() + self.profile.active.ravel().tolist()
 
     def prepenetrate(self, q: np.ndarray) -> None:
         """Each wheelset starts over its rails (mean lateral rail irregularity)."""
-        mbs = self.model.mbs
-        for ws, (left, right) in zip(self.profile.wheelsets, self.pairs):
-            q[mbs.GetNodeODE2Index(ws["node"]) + 1] += 0.5 * (left.contact.ry + right.contact.ry)
+        tr, rc = self.model.train, self.model.rail_contacts
+        for b, (left, right) in zip(self._ws_body, self.pairs):
+            i = tr.global_index(b, 1)
+            if i >= 0:
+                q[i] += 0.5 * (rc._ry[left.contact.index] + rc._ry[right.contact.index])
