@@ -209,7 +209,7 @@ def test_static_equilibrium_failure_names_the_cause_and_writes_echo_and_log(tmp_
         mbs = model.mbs
         q = np.array(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial))
         for b in model.bodies:
-            q[mbs.GetNodeODE2Index(b.node) + 2] += 0.05
+            q[model.train.global_index(b.body, 2)] += 0.05
         asm._store_initial(mbs, q, np.zeros_like(q))
         mbs.Assemble()
 

@@ -123,7 +123,6 @@ def test_lateral_alignment_defect_is_followed_by_the_wheelsets():
     simulate(model, t_end, SolverSettings())
     ws = [b for b in model.bodies if "/ws" in b.name]
     for b in ws:
-        y = model.mbs.GetNodeOutput(b.node, exu.OutputVariableType.Position)[1]
-        x = model.mbs.GetNodeOutput(b.node, exu.OutputVariableType.Position)[0]
+        x, y = model.body_pose(b)[0][:2]
         expected = a * math.sin(2 * math.pi * (x - 5.0) / lam) if x >= 5.0 else 0.0
         assert abs(y - expected) < 0.02 * a, (x, y, expected)

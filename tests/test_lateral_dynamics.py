@@ -117,7 +117,7 @@ def test_3d_car_with_creep_contact_runs_centred_and_keeps_its_loads():
     assert np.max(np.abs(raw.Q / share - 1)) < 1e-3
     ws = [b for b in model.bodies if "/ws" in b.name]
     for b in ws:
-        assert abs(model.mbs.GetNodeOutput(b.node, exu.OutputVariableType.Position)[1]) < 1e-6
+        assert abs(model.body_pose(b)[0][1]) < 1e-6
 
 
 def test_creep_parameters_from_s1002_profiles():
@@ -159,9 +159,7 @@ def test_creep_mode_records_lateral_wheel_forces_from_the_creep_element():
     static_equilibrium(model)
     # a lateral kick of the car body starts a decaying lateral motion
     body = [b for b in model.bodies if b.name.endswith("/body")][0]
-    vel = list(model.mbs.GetNode(body.node)["initialVelocities"])
-    vel[1] = 0.2                                            # 0.2 m/s lateral kick of the car body
-    model.mbs.SetNodeParameter(body.node, "initialVelocities", vel)
+    model.train.set_initial_velocity(body.body, 1, 0.2)                                            # 0.2 m/s lateral kick of the car body
     raw = simulate(model, 0.5, SolverSettings())
     assert np.max(np.abs(raw.Y)) > 100.0
     assert np.allclose(raw.Y[:, 0], raw.Y[:, 1])
@@ -199,9 +197,7 @@ def _kick_growth(kmh: float) -> float:
     model = build_model([Train("t", (v,), 0, 1, 0.0, SpeedProfile(speed=kmh / 3.6))], None, lateral="creep")
     static_equilibrium(model)
     ws = [b for b in model.bodies if "/ws" in b.name][0]
-    vel = list(model.mbs.GetNode(ws.node)["initialVelocities"])
-    vel[1] = 0.05
-    model.mbs.SetNodeParameter(ws.node, "initialVelocities", vel)
+    model.train.set_initial_velocity(ws.body, 1, 0.05)
     raw = simulate(model, 3.0, SolverSettings())
     y = np.abs(raw.extra["wheelset_lateral"][:, 0])
     n = len(y) // 3

@@ -122,9 +122,7 @@ def test_3d_car_in_profile_mode_keeps_its_loads_and_recentres_after_a_kick():
     model = build_model([Train("t", (v,), 0, 1, 0.0, SpeedProfile(speed=40.0))], None, lateral="profile")
     static_equilibrium(model)
     body = [b for b in model.bodies if b.name.endswith("/body")][0]
-    vel = list(model.mbs.GetNode(body.node)["initialVelocities"])
-    vel[1] = 0.2
-    model.mbs.SetNodeParameter(body.node, "initialVelocities", vel)
+    model.train.set_initial_velocity(body.body, 1, 0.2)
     raw = simulate(model, 2.0, SolverSettings())
     share = v.total_mass * GRAVITY / 8
     assert np.max(np.abs(raw.Q[0] / share - 1)) < 1e-3
@@ -132,7 +130,7 @@ def test_3d_car_in_profile_mode_keeps_its_loads_and_recentres_after_a_kick():
     n = len(raw.Y) // 4
     assert np.max(np.abs(raw.Y[-n:])) < np.max(np.abs(raw.Y[:n]))
     ws = [b for b in model.bodies if "/ws" in b.name]
-    y_end = [abs(model.mbs.GetNodeOutput(b.node, exu.OutputVariableType.Position)[1]) for b in ws]
+    y_end = [abs(model.body_pose(b)[0][1]) for b in ws]
     assert max(y_end) < model.flange_clearance
 
 

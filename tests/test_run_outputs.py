@@ -1,7 +1,5 @@
 """Registered result outputs of train runs (trainmbs.outputs): the bogie-frame accelerations
 against the frames' own position histories."""
-import exudyn as exu
-import exudyn.itemInterface as eii
 import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid
@@ -35,18 +33,14 @@ def test_bogie_acceleration_integrates_to_the_frame_positions():
     model = build_model([train], basis)
     static_equilibrium(model)
     bogies = [b for b in model.bodies if b.role is Role.BOGIE]
-    pos = [model.mbs.AddSensor(eii.SensorBody(bodyNumber=b.body, outputVariableType=exu.OutputVariableType.Position,
-                                              storeInternal=True)) for b in bogies]
     raw = simulate(model, (22.0 + train.length) / v, SolverSettings())
     assert raw.status == "completed"
     summary, ds = analyse(raw, basis)
     acc = ds["bogie_acceleration"].values                      # time × bogie × axis
     assert list(ds["bogie"].values) == [b.name for b in bogies]
     h = float(raw.t[1] - raw.t[0])
-    for j, k in enumerate(pos):
-        p = np.asarray(model.mbs.GetSensorStoredData(k))
-        _, keep = np.unique(p[:, 0], return_index=True)
-        p = p[keep, 1:]
+    for j, b in enumerate(bogies):
+        p = model.stepper.positions(b.body, raw.t)
         for axis, v0 in ((0, v), (2, 0.0)):
             vel = v0 + cumulative_trapezoid(acc[:, j, axis], dx=h, initial=0.0)
             disp = cumulative_trapezoid(vel, dx=h, initial=0.0)

@@ -65,7 +65,7 @@ def test_car_on_rigid_track_weight_shares_no_drift_no_vibration(name):
     assert np.max(np.abs(raw.car_acc)) < 1e-6
     mbs = model.mbs
     body = [b for b in model.bodies if b.name.endswith("/body")][0]
-    x = mbs.GetNodeOutput(body.node, exu.OutputVariableType.Position)
+    x = model.body_pose(body)[0]
     x0 = body.position
     assert x[0] - x0[0] == pytest.approx(70.0 * raw.t[-1], abs=1e-6)     # follows the speed profile
     assert abs(x[1] - x0[1]) < 1e-9                                       # no lateral drift

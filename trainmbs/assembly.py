@@ -105,6 +105,17 @@ class Model:
             self._guidance[key] = self.laws.guidance(train.profile, train.direction)
         return self._guidance[key]
 
+    def body_pose(self, body: BodyInfo, configuration=exu.ConfigurationType.Current) -> tuple[np.ndarray, np.ndarray]:
+        """Position of ``body``'s centre of gravity [m] (its train's travel included) and its
+        Tait–Bryan angles [rad] in ``configuration``."""
+        from .rail_contacts import travel
+        u = self.train.coordinates(body.body, configuration)
+        ti = next(k for k, cars in enumerate(self.cars) for car in cars if body in car.bodies)
+        t = float(self.mbs.systemData.GetTime(configuration))
+        pos = self.train.ref[body.body] + u[:3]
+        pos[0] += float(travel(self.trains, t)[ti, 0])
+        return pos, u[3:]
+
     def move(self, t: float) -> None:
         """Every feature's state at time t [s] (t = 0 while the static solution is solved)."""
         tt = 0.0 if self.static else t
@@ -164,8 +175,6 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
     model.wheel_rail = cls(model)
     guided = model.wheel_rail if cls.name == "guidance" else model_class("guidance")(model)
     model.models = [model.wheel_rail] + ([guided] if guided is not model.wheel_rail else [])
-    if any(tr.profile.kind != "constant" for tr in trains):
-        raise NotImplementedError("speed profiles are not yet on the train element (moving-frame inertia)")
     builder = ElementBuilder(spin=spin)
     pending = []
     for ti, train in enumerate(trains):
@@ -178,7 +187,9 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
     contact_bodies = {cp.body for group in pending for cp, _ in group[1]}
     model.train = TrainElement(mbs, builder.layout, contact_bodies)
     _add_contacts(model, pending)
-    model.stepper = TrainElementStep(model.train)
+    of_train = {b.body: ti for ti, cars in enumerate(model.cars) for car in cars for b in car.bodies}
+    body_train = np.array([of_train.get(b, -1) for b in range(len(builder.layout.mass))], int)
+    model.stepper = TrainElementStep(model.train, trains, body_train)
     model.features = [model.stepper, model.rail_contacts, *model.models, model.moving_forces,
                       CarBodies([car for cars in model.cars for car in cars], model.stepper), *outputs_of(model)]
 

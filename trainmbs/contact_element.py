@@ -104,6 +104,9 @@ class ContactElement:
         self._f = np.zeros(size)
         cap = n * (2 * 6 + self.nm + 3) ** 2 + ncw * 6 * 9 + 16
         self._rows, self._cols, self._vals = np.zeros(cap, np.int64), np.zeros(cap, np.int64), np.zeros(cap)
+        self.object = None
+        if not n and not ncw:
+            return
         self.object = mbs.AddObject(eii.ObjectGenericODE2(
             name="contacts", nodeNumbers=nodes, forceUserFunction=self._force, jacobianUserFunction=self._jacobian,
             visualization=eii.VObjectGenericODE2(show=False)))
@@ -184,4 +187,5 @@ class ContactElement:
 
     def evaluate(self, configuration=exu.ConfigurationType.Current) -> None:
         """Evaluate the contacts at the system state (fills force, disp)."""
-        self.forces(*self.state(configuration))
+        if self.object is not None:
+            self.forces(*self.state(configuration))

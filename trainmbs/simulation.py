@@ -69,6 +69,11 @@ def _sensors(model: Model) -> dict:
                                                 outputVariableType=exu.OutputVariableType.Coordinates, storeInternal=True))
         out["qdd"] = mbs.AddSensor(eii.SensorNode(nodeNumber=model.bridge.modal_node,
                                                   outputVariableType=exu.OutputVariableType.Coordinates_tt, storeInternal=True))
+    else:
+        # the output time grid of a run without a bridge: a clock sensor (a fixed point)
+        clock = mbs.AddNode(eii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
+        out["clock"] = mbs.AddSensor(eii.SensorNode(nodeNumber=clock, outputVariableType=exu.OutputVariableType.Position,
+                                                    storeInternal=True))
     n0 = mbs.systemData.NumberOfSensors()
     for f in model.features:
         f.add_sensors(mbs)
@@ -80,7 +85,7 @@ def _collect(model: Model, sensors: dict) -> RawHistories:
     """The histories so far: the time grid of the first bridge (or feature) sensor, every
     feature's histories on it."""
     # time grid from the first bridge/contact sensor; rows written twice at t = 0 are dropped
-    ref = sensors.get("q", sensors["first"])
+    ref = sensors.get("q", sensors.get("clock", sensors["first"]))
     rows = SensorHistories(model.mbs, ref) if ref is not None else None
     t = rows.t if rows is not None else np.zeros(0)
     q = rows(sensors["q"]) if "q" in sensors else None

@@ -212,6 +212,9 @@ class TrainElement:
                     name=name, numberOfODE2Coordinates=k, referenceCoordinates=[0.0] * k,
                     initialCoordinates=[0.0] * k, initialCoordinates_t=[0.0] * k)))
         self.wheelset_node = self.nodes[-1] if self.n_wheelsets else None
+        self.object = None
+        if not n:                       # no bodies (e.g. only moving-force cars)
+            return
         mm = exu.MatrixContainer()
         mm.SetWithSparseMatrixCSR(n, n, np.column_stack((np.arange(n), np.arange(n), mass)))
         self.object = mbs.AddObject(eii.ObjectGenericODE2(
@@ -272,6 +275,17 @@ class TrainElement:
         i0 = self.mbs.GetNodeODE2Index(self.nodes[0])
         return q[i0:i0 + self.n], qt[i0:i0 + self.n]
 
+    def set_initial_velocity(self, body: int, slot: int, value: float) -> None:
+        """Set the initial rate [m/s or rad/s] of ``body``'s ``slot`` (e.g. a lateral kick); the
+        next Assemble starts from it."""
+        i = int(self.dof[body, slot])
+        if i < 0:
+            raise ValueError(f"body {body}: slot {slot} is restrained")
+        node, j = self.node_coordinate(i)
+        v = list(self.mbs.GetNode(node)["initialCoordinates_t"])
+        v[j] = float(value)
+        self.mbs.SetNodeParameter(node, "initialCoordinates_t", v)
+
     def coordinates(self, body: int, configuration=exu.ConfigurationType.Current) -> np.ndarray:
         """The six slots of ``body`` (restrained ones 0) in ``configuration``."""
         q, _ = self.state(configuration)
@@ -293,6 +307,8 @@ class TrainElement:
 
     def linearise(self) -> None:
         """Switch to the linearised mode about the current state (the static equilibrium)."""
+        if self.object is None:
+            return
         q, qt = self.state()
         K, D = self.tangent(q, qt)
         scale = max(np.abs(K).max(), 1.0)
@@ -310,11 +326,24 @@ class TrainElement:
         mbs.SetObjectParameter(self.object, "jacobianUserFunction", 0)
         self.step()
 
-    def step(self) -> None:
-        """Set the force vector from the exact forces at the current state (the step start)."""
+    def step(self, frame_force: np.ndarray | None = None) -> None:
+        """Set the force vector from the exact forces at the current state (the step start), plus
+        ``frame_force`` (the travelling frame's inertial force, n) if given."""
         q, qt = self.state()
         fv = self.forces(q, qt) + self._K0 @ q + self._D0 @ qt
+        if frame_force is not None:
+            fv += frame_force
         self.mbs.SetObjectParameter(self.object, "forceVector", fv)
+
+    def frame_masses(self, body_train: np.ndarray, n_trains: int) -> np.ndarray:
+        """Per train, the masses on its bodies' x slots (n_trains × n) [kg]: the travelling
+        frame's inertial force of train k is −a_k·(this row k), a_k its reference's acceleration."""
+        out = np.zeros((n_trains, self.n))
+        for b, k in enumerate(body_train):
+            i = self.dof[b, 0]
+            if i >= 0 and k >= 0:
+                out[k, i] = self.mass[i]
+        return out
 
 
 class TrainElementStep(Feature):
@@ -322,17 +351,28 @@ class TrainElementStep(Feature):
     of the linearised mode from the state the step starts at, and the element's coordinate and
     acceleration histories at each converged state (the car-body and bogie outputs read them)."""
 
-    def __init__(self, train: TrainElement) -> None:
+    def __init__(self, train: TrainElement, trains=(), body_train: np.ndarray | None = None) -> None:
         self.train = train
+        # the trains' speed profiles and directions: the reference frame of a train's bodies
+        # travels with its s(t), so a speed change gives them the inertial force −m·ṡ̈ along x
+        self.trains = [tr for tr in trains]
+        self.body_train = body_train
+        self._frame_mass = (train.frame_masses(body_train, len(self.trains))
+                            if body_train is not None and any(tr.profile.kind != "constant" for tr in self.trains)
+                            else None)
         self.t: list[float] = []
         self.q: list[np.ndarray] = []
         self.qdd: list[np.ndarray] = []
 
     def update(self, t: float, static: bool) -> None:
-        if static or self.train.K0 is None:
+        if static or self.train.K0 is None or self.train.object is None:
             return
         self.record()
-        self.train.step()
+        frame = None
+        if self._frame_mass is not None:
+            acc = np.array([tr.direction * _acceleration(tr.profile, t) for tr in self.trains])
+            frame = -(acc @ self._frame_mass)
+        self.train.step(frame)
 
     def record(self, final: bool = False) -> None:
         """Store the element's coordinates and accelerations now, at the state's time (in a
@@ -359,9 +399,32 @@ class TrainElementStep(Feature):
         out[np.abs(rt[k] - t) > 1e-7] = np.nan
         return out
 
+    def positions(self, body: int, t: np.ndarray) -> np.ndarray:
+        """``body``'s centre-of-gravity position histories [m] on the grid t [s] (nt × 3), its
+        train's travel included."""
+        out = self.train.ref[body] + self.body_rows(body, t, "q")
+        k = self.body_train[body] if self.body_train is not None else -1
+        if k >= 0:
+            tr = self.trains[k]
+            out[:, 0] += tr.direction * np.asarray(tr.profile.distance(np.asarray(t, float)))
+        return out
+
     def body_rows(self, body: int, t: np.ndarray, which: str = "qdd") -> np.ndarray:
-        """(x, y, z) of ``body``'s recorded ``which`` on the grid t [s] (restrained slots 0)."""
+        """(x, y, z) of ``body``'s recorded ``which`` on the grid t [s] (restrained slots 0):
+        "qdd" its acceleration [m/s²] (the travelling frame's own included), "q" its displacement
+        from the travelling reference [m]."""
         d = self.train.dof[body, :3]
         r = self.rows(t, which)
-        return np.column_stack([r[:, i] if i >= 0 else np.zeros(len(t)) for i in d])
+        out = np.column_stack([r[:, i] if i >= 0 else np.zeros(len(t)) for i in d])
+        if which == "qdd" and self.body_train is not None and self.body_train[body] >= 0:
+            tr = self.trains[self.body_train[body]]
+            if tr.profile.kind != "constant":
+                out[:, 0] += tr.direction * np.array([_acceleration(tr.profile, float(x)) for x in t])
+        return out
 
+
+
+def _acceleration(profile, t: float, dt: float = 1e-6) -> float:
+    """d v/d t [m/s²] of a speed profile at t [s] (central difference: its ramps are linear, at a
+    ramp's ends this is the mean of the two sides)."""
+    return float((profile.velocity(t + dt) - profile.velocity(max(t - dt, 0.0))) / (t + dt - max(t - dt, 0.0)))
