@@ -185,7 +185,7 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
             model.moving_forces.add_car(car, model.geometry(train.track), ti, ci)
         model.cars.append(cars)
     contact_bodies = {cp.body for group in pending for cp, _ in group[1]}
-    model.train = TrainElement(mbs, builder.layout, contact_bodies)
+    model.train = TrainElement(mbs, builder.layout, contact_bodies, track_node=track_node)
     _add_contacts(model, pending)
     of_train = {b.body: ti for ti, cars in enumerate(model.cars) for car in cars for b in car.bodies}
     body_train = np.array([of_train.get(b, -1) for b in range(len(builder.layout.mass))], int)

@@ -144,7 +144,8 @@ class TrainElement:
       (geometric stiffness changes times a step's increment), with no Python call per residual.
     """
 
-    def __init__(self, mbs: exu.MainSystem, layout: ElementLayout, contact_bodies=None, gravity: float = GRAVITY) -> None:
+    def __init__(self, mbs: exu.MainSystem, layout: ElementLayout, contact_bodies=None, gravity: float = GRAVITY,
+                 track_node: int | None = None) -> None:
         L = layout
         nb = len(L.mass)
         dof = -np.ones((nb, SLOTS), np.int64)
@@ -164,6 +165,10 @@ class TrainElement:
                 self.n_bodies = n
         self.n = n
         self.n_wheelsets = n - self.n_bodies
+        # with a moving track body (earthquakes) its node's coordinates follow the bodies' (7: its
+        # position and Euler parameters): the track-frame points move with its translation
+        self.track_node = track_node
+        self.size = n + (7 if track_node is not None else 0)
         self.dof = dof
         mass = np.zeros(n)
         gravity_force = np.zeros(n)
@@ -198,7 +203,7 @@ class TrainElement:
         self._X = np.zeros((nb, 3))
         self._V = np.zeros((nb, 3))
         self._W = np.zeros((nb, 3))
-        self._f = np.zeros(n)
+        self._f = np.zeros(self.size)
         cap = 144 * (len(ce) + len(L.lines)) + 4 * len(L.rolls) + 16
         self._rows = np.zeros(cap, np.int64)
         self._cols = np.zeros(cap, np.int64)
@@ -216,9 +221,9 @@ class TrainElement:
         if not n:                       # no bodies (e.g. only moving-force cars)
             return
         mm = exu.MatrixContainer()
-        mm.SetWithSparseMatrixCSR(n, n, np.column_stack((np.arange(n), np.arange(n), mass)))
+        mm.SetWithSparseMatrixCSR(self.size, self.size, np.column_stack((np.arange(n), np.arange(n), mass)))
         self.object = mbs.AddObject(eii.ObjectGenericODE2(
-            name="trains", nodeNumbers=self.nodes, massMatrix=mm,
+            name="trains", nodeNumbers=self.nodes + ([track_node] if track_node is not None else []), massMatrix=mm,
             forceUserFunction=self._force, jacobianUserFunction=self._jacobian,
             visualization=eii.VObjectGenericODE2(show=False)))
         # gravity as loads (not the object's force vector): static solutions scale loads by their
@@ -248,6 +253,9 @@ class TrainElement:
         """The generalised forces of all elements at q, q̇ (a work array, valid until the next call)."""
         f = self._f
         f[:] = 0.0
+        if self.track_node is not None:
+            n = self.n
+            self.track_x[:], self.track_v[:] = q[n:n + 3], qt[n:n + 3]
         ek.element_forces(q, qt, *self._args(), self._R, self._G, self._X, self._V, self._W, f)
         return f
 
@@ -263,7 +271,7 @@ class TrainElement:
 
     def _jacobian(self, mbs, t, itemNumber, q, q_t, fODE2, fODE2_t):
         mc = exu.MatrixContainer()
-        mc.SetWithSparseMatrixCSR(self.n, self.n, self.jacobian_triplets(np.asarray(q), np.asarray(q_t), fODE2, fODE2_t))
+        mc.SetWithSparseMatrixCSR(self.size, self.size, self.jacobian_triplets(np.asarray(q), np.asarray(q_t), fODE2, fODE2_t))
         return mc
 
     # --- state ---------------------------------------------------------------------------------
@@ -272,8 +280,17 @@ class TrainElement:
         sd = self.mbs.systemData
         q = np.asarray(sd.GetODE2Coordinates(configuration=configuration))
         qt = np.asarray(sd.GetODE2Coordinates_t(configuration=configuration))
-        i0 = self.mbs.GetNodeODE2Index(self.nodes[0])
-        return q[i0:i0 + self.n], qt[i0:i0 + self.n]
+        idx = self._global()
+        return q[idx], qt[idx]
+
+    def _global(self) -> np.ndarray:
+        """The element's coordinates' indices in the system (after Assemble)."""
+        if getattr(self, "_gidx", None) is None:
+            mbs = self.mbs
+            parts = [mbs.GetNodeODE2Index(nd) + np.arange(len(mbs.GetNode(nd)["referenceCoordinates"]))
+                     for nd in self.nodes + ([self.track_node] if self.track_node is not None else [])]
+            self._gidx = np.concatenate(parts) if parts else np.zeros(0, int)
+        return self._gidx
 
     def set_initial_velocity(self, body: int, slot: int, value: float) -> None:
         """Set the initial rate [m/s or rad/s] of ``body``'s ``slot`` (e.g. a lateral kick); the
@@ -295,7 +312,7 @@ class TrainElement:
     # --- linearised mode -----------------------------------------------------------------------
     def tangent(self, q: np.ndarray, qt: np.ndarray, h: float = 1e-7) -> tuple[np.ndarray, np.ndarray]:
         """−∂f/∂q and −∂f/∂q̇ at (q, q̇) by central differences of the exact forces (dense n × n)."""
-        n = self.n
+        n = self.size
         K, D = np.zeros((n, n)), np.zeros((n, n))
         for j in range(n):
             for M, which in ((K, 0), (D, 1)):
@@ -320,7 +337,7 @@ class TrainElement:
         for name, M in (("stiffnessMatrix", K), ("dampingMatrix", D)):
             r, c = np.nonzero(M)
             mc = exu.MatrixContainer()
-            mc.SetWithSparseMatrixCSR(self.n, self.n, np.column_stack((r, c, M[r, c])))
+            mc.SetWithSparseMatrixCSR(self.size, self.size, np.column_stack((r, c, M[r, c])))
             mbs.SetObjectParameter(self.object, name, mc)
         mbs.SetObjectParameter(self.object, "forceUserFunction", 0)
         mbs.SetObjectParameter(self.object, "jacobianUserFunction", 0)
@@ -338,7 +355,7 @@ class TrainElement:
     def frame_masses(self, body_train: np.ndarray, n_trains: int) -> np.ndarray:
         """Per train, the masses on its bodies' x slots (n_trains × n) [kg]: the travelling
         frame's inertial force of train k is −a_k·(this row k), a_k its reference's acceleration."""
-        out = np.zeros((n_trains, self.n))
+        out = np.zeros((n_trains, self.size))
         for b, k in enumerate(body_train):
             i = self.dof[b, 0]
             if i >= 0 and k >= 0:
