@@ -136,3 +136,33 @@ def test_train_element_reproduces_the_exudyn_bodies(linearised, n_cars=2):
         assert err[2] < 1e-4 * max(amp[2], 1e-3)      # vertical: barely coupled to the rotations
     print("worst", worst)
     assert worst < 0.01, worst
+
+
+def test_dynamic_spin_gives_the_gyroscopic_moments_of_a_spinning_wheelset():
+    """Dynamic spin: the wheelset's pitch is free (held only in static solutions) and its
+    gyroscopic moments are −ω × (I·ω) with ω = (φ̇, Ω + θ̇, ψ̇), Ω = v/R (Euler's equations of a
+    spinning rotor): a yaw rate gives the roll moment (I_y − I_z)·Ω·ψ̇ and a roll rate the yaw
+    moment (I_x − I_y)·Ω·φ̇, to round-off (the kernel adds them exactly)."""
+    from trainmbs.vehicle_kinds import CarModel, Role
+    from trainmbs.vehicle_types import Body
+
+    v, radius = 50.0, 0.46
+    ws = Body(mass=1800.0, Ixx=1100.0, Iyy=120.0, Izz=1100.0, size=(0.92, 2.0, 0.92))
+    b = ElementBuilder(spin="dynamic")
+    car = CarModel("c", None, centre=0.0)
+    info = b.rigid(car, "ws0", Role.WHEELSET, ws, (0.0, 0.0, radius), (v, 0.0, 0.0), (0.0, v / radius, 0.0))
+    b.spin_lock(car, info)
+    mbs = exu.SystemContainer().AddSystem()
+    el = TrainElement(mbs, b.layout)
+    assert el.n == 6                                  # the pitch is a coordinate with dynamic spin
+    el.hold, el.spin_speed[:] = False, v
+    q, qt = np.zeros(el.n), np.zeros(el.n)
+    qt[el.dof[0, 5]], qt[el.dof[0, 3]] = 0.02, -0.03  # yaw and roll rates [rad/s]
+    f = el.forces(q, qt)
+    omega = v / radius
+    assert f[el.dof[0, 3]] == pytest.approx((ws.Iyy - ws.Izz) * omega * 0.02, rel=1e-12)
+    assert f[el.dof[0, 5]] == pytest.approx((ws.Ixx - ws.Iyy) * omega * -0.03, rel=1e-12)
+    kinematic = ElementBuilder()
+    info = kinematic.rigid(car, "ws0", Role.WHEELSET, ws, (0.0, 0.0, radius), (v, 0.0, 0.0), (0.0, 0.0, 0.0))
+    kinematic.spin_lock(car, info)
+    assert TrainElement(exu.SystemContainer().AddSystem(), kinematic.layout).n == 5

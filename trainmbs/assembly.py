@@ -117,10 +117,16 @@ class Model:
         return pos, u[3:]
 
     def move(self, t: float) -> None:
-        """Every feature's state at time t [s] (t = 0 while the static solution is solved)."""
+        """Every feature's state at time t [s] (t = 0 while the static solution is solved); during
+        the run the system's vectors are read once for all features."""
         tt = 0.0 if self.static else t
-        for f in self.features:
-            f.update(tt, self.static)
+        if self.static or self.train is None:
+            for f in self.features:
+                f.update(tt, self.static)
+            return
+        with self.train.system.frozen():
+            for f in self.features:
+                f.update(tt, self.static)
 
 
 def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irregularity | None = None,
@@ -186,6 +192,7 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
         model.cars.append(cars)
     contact_bodies = {cp.body for group in pending for cp, _ in group[1]}
     model.train = TrainElement(mbs, builder.layout, contact_bodies, track_node=track_node)
+    support.system = model.train.system
     _add_contacts(model, pending)
     of_train = {b.body: ti for ti, cars in enumerate(model.cars) for car in cars for b in car.bodies}
     body_train = np.array([of_train.get(b, -1) for b in range(len(builder.layout.mass))], int)
@@ -328,6 +335,7 @@ def static_equilibrium(model: Model, settings: exu.SimulationSettings | None = N
         if _static_positions(model) == segments:
             break
     q = np.array(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Current))
+    model.stepper.set_spin(0.0)
     model.train.linearise()
     _store_initial(mbs, q, np.array(v0))
     mbs.Assemble()

@@ -30,6 +30,7 @@ class ContactElement:
                  track_node: int | None = None, frame_node: int | None = None,
                  creep: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None, profile=None) -> None:
         self.mbs, self.train = mbs, train
+        self.system = train.system          # the per-step state shared with the train element
         nb0 = train.n_bodies
         cw_body, cw_anchor, cw_params = creep if creep is not None else (np.zeros(0, int), np.zeros((0, 3)),
                                                                           np.zeros((0, 15)))
@@ -51,6 +52,7 @@ class ContactElement:
         self.pref = np.zeros((n, 3))
         self.off = np.zeros((n, 3))
         self.conv = np.zeros((n, 2))
+        self.phi = None                  # the mode shapes at each deck point (n × 3 × nm), below
         self.vnom = np.zeros((n, 3))     # the travelling reference's velocity at each contact [m/s]
         self.force = np.zeros((n, 3))
         self.disp = np.zeros((n, 3))
@@ -87,6 +89,7 @@ class ContactElement:
         else:
             self.shapes = np.zeros((1, 3, 1))
             self.points = np.zeros((1, 3))
+        self.phi = np.zeros((n, 3, max(self.nm, 1)))
         size = nw + self.nm
         self.t0 = self.f0 = -1
         if track_node is not None:
@@ -123,20 +126,22 @@ class ContactElement:
             self.w[idx] = np.where(on[:, None], weights, 0.0)
             deck = np.einsum("mk,mkj->mj", self.w[idx], self.points[self.nodes[idx]])
             self.pref[idx] = np.where(on[:, None], deck, anchor)
+            self.phi[idx] = np.einsum("mk,mkjn->mjn", self.w[idx], self.shapes[self.nodes[idx]])
         else:
             self.pref[idx] = anchor
         self.off[idx] = offset
         self.conv[idx] = conv
 
     def _args(self):
-        return (self.dof, self.ref, self.body, self.r, self.on, self.nodes, self.w, self.pref, self.off, self.conv,
-                self.vnom, self.k, self.c, self.hertz, self.shapes, self.m0, self.nm, self.t0, self.f0,
+        return (self.dof, self.ref, self.body, self.r, self.on, self.phi, self.pref, self.off, self.conv,
+                self.vnom, self.k, self.c, self.hertz, self.m0, self.nm, self.t0, self.f0,
                 self.prof, self.P_coef, self.P_state, self.P_shared, self.P_yk, self.P_sigma, self.P_scal)
 
     def forces(self, q: np.ndarray, qt: np.ndarray) -> np.ndarray:
         """Generalised forces at the element's coordinates q, q̇ (work array); fills force, disp."""
         f = self._f
         f[:] = 0.0
+        self._last = (q, qt)
         ck.contact_forces(q, qt, *self._args(), self._R, self._G, self._X, self._V, self._W, f, self.force, self.disp,
                           self.vel, self._JD, self._JV)
         if len(self.cw_body):
@@ -169,11 +174,8 @@ class ContactElement:
 
     def state(self, configuration=exu.ConfigurationType.Current) -> tuple[np.ndarray, np.ndarray]:
         """The element's coordinates and velocities in ``configuration``."""
-        sd, mbs = self.mbs.systemData, self.mbs
-        q = np.asarray(sd.GetODE2Coordinates(configuration=configuration))
-        qt = np.asarray(sd.GetODE2Coordinates_t(configuration=configuration))
         idx = self._global_index()
-        return q[idx], qt[idx]
+        return self.system.q(configuration)[idx], self.system.qt(configuration)[idx]
 
     def _global_index(self) -> np.ndarray:
         if not hasattr(self, "_gidx"):
@@ -187,5 +189,10 @@ class ContactElement:
 
     def evaluate(self, configuration=exu.ConfigurationType.Current) -> None:
         """Evaluate the contacts at the system state (fills force, disp)."""
-        if self.object is not None:
-            self.forces(*self.state(configuration))
+        if self.object is None:
+            return
+        q, qt = self.state(configuration)
+        last = getattr(self, "_last", None)
+        # the residual's last evaluation is usually this very state (the converged iterate)
+        if last is None or not (np.array_equal(last[0], q) and np.array_equal(last[1], qt)):
+            self.forces(q, qt)

@@ -23,25 +23,21 @@ from .element_kernel import body_states, point_jacobian, point_state
 
 
 @nb.njit(cache=True)
-def _rail_state(i, q, qt, on, nodes, w, pref, shapes, m0, nm, t0, f0, p, v):
-    """Position p and velocity v of contact i's rail point."""
+def _rail_state(i, q, qt, on, phi, pref, m0, nm, t0, f0, p, v):
+    """Position p and velocity v of contact i's rail point (``phi[i]``: the deck's mode shapes
+    interpolated at the point, 3 × nm)."""
     for k in range(3):
         p[k] = pref[i, k]
         v[k] = 0.0
     if on[i]:
-        for j in range(3):
-            wj = w[i, j]
-            if wj == 0.0:
-                continue
-            nd = nodes[i, j]
-            for k in range(3):
-                u = 0.0
-                ut = 0.0
-                for m in range(nm):
-                    u += shapes[nd, k, m] * q[m0 + m]
-                    ut += shapes[nd, k, m] * qt[m0 + m]
-                p[k] += wj * u
-                v[k] += wj * ut
+        for k in range(3):
+            u = 0.0
+            ut = 0.0
+            for m in range(nm):
+                u += phi[i, k, m] * q[m0 + m]
+                ut += phi[i, k, m] * qt[m0 + m]
+            p[k] += u
+            v[k] += ut
         if f0 >= 0:
             for k in range(3):
                 p[k] += q[f0 + k]
@@ -69,7 +65,7 @@ def _law(i, d, dv, k, c, conv, hertz, F):
 
 
 @nb.njit(cache=True)
-def contact_forces(q, qt, dof, ref, body, r, on, nodes, w, pref, off, conv, vnom, k, c, hertz, shapes, m0, nm, t0, f0,
+def contact_forces(q, qt, dof, ref, body, r, on, phi, pref, off, conv, vnom, k, c, hertz, m0, nm, t0, f0,
                    prof, P_coef, P_state, P_shared, P_yk, P_sigma, P_scal, R, G, X, V, W, f, force, disp, vel,
                    JD, JV):
     """Generalised forces (added to f) of all contacts; each contact's connector force,
@@ -89,7 +85,7 @@ def contact_forces(q, qt, dof, ref, body, r, on, nodes, w, pref, off, conv, vnom
     for i in range(body.shape[0]):
         b = body[i]
         point_state(b, r[i], R, X, V, W, zero, zero, pw, vw, rr)
-        _rail_state(i, q, qt, on, nodes, w, pref, shapes, m0, nm, t0, f0, pr, vr)
+        _rail_state(i, q, qt, on, phi, pref, m0, nm, t0, f0, pr, vr)
         for j in range(3):
             d[j] = pw[j] - pr[j] - off[i, j]
             dv[j] = vw[j] + vnom[i, j] - vr[j]
@@ -118,13 +114,8 @@ def contact_forces(q, qt, dof, ref, body, r, on, nodes, w, pref, off, conv, vnom
                 f[jj] -= G[b, 0, j] * M0 + G[b, 1, j] * M1 + G[b, 2, j] * M2
         # +F on the rail point
         if on[i]:
-            for jn in range(3):
-                wj = w[i, jn]
-                if wj == 0.0:
-                    continue
-                nd = nodes[i, jn]
-                for m in range(nm):
-                    f[m0 + m] += wj * (shapes[nd, 0, m] * F[0] + shapes[nd, 1, m] * F[1] + shapes[nd, 2, m] * F[2])
+            for m in range(nm):
+                f[m0 + m] += phi[i, 0, m] * F[0] + phi[i, 1, m] * F[1] + phi[i, 2, m] * F[2]
             if f0 >= 0:
                 for j in range(3):
                     f[f0 + j] += F[j]
@@ -134,7 +125,7 @@ def contact_forces(q, qt, dof, ref, body, r, on, nodes, w, pref, off, conv, vnom
 
 
 @nb.njit(cache=True)
-def contact_jacobian(q, qt, dof, ref, body, r, on, nodes, w, pref, off, conv, vnom, k, c, hertz, shapes, m0, nm, t0, f0,
+def contact_jacobian(q, qt, dof, ref, body, r, on, phi, pref, off, conv, vnom, k, c, hertz, m0, nm, t0, f0,
                      prof, P_coef, P_state, P_shared, P_yk, P_sigma, P_scal, fac, fac_t, R, G, X, V, W,
                      force, disp, vel, JD, JV, rows, cols, vals, n):
     """Jacobian triplets (from n; returns the new count) of the contacts' part of the residual
@@ -158,7 +149,7 @@ def contact_jacobian(q, qt, dof, ref, body, r, on, nodes, w, pref, off, conv, vn
     for i in range(body.shape[0]):
         b = body[i]
         point_state(b, r[i], R, X, V, W, zero, zero, pw, vw, rr)
-        _rail_state(i, q, qt, on, nodes, w, pref, shapes, m0, nm, t0, f0, pr, vr)
+        _rail_state(i, q, qt, on, phi, pref, m0, nm, t0, f0, pr, vr)
         for j in range(3):
             d[j] = pw[j] - pr[j] - off[i, j]
             dv[j] = vw[j] + vnom[i, j] - vr[j]
@@ -184,12 +175,9 @@ def contact_jacobian(q, qt, dof, ref, body, r, on, nodes, w, pref, off, conv, vn
         if on[i]:
             for m in range(nm):
                 cr[m] = m0 + m
-            for jn in range(3):
-                wj = w[i, jn]
-                nd = nodes[i, jn]
-                for kk in range(3):
-                    for m in range(nm):
-                        Br[kk, m] += wj * shapes[nd, kk, m]
+            for kk in range(3):
+                for m in range(nm):
+                    Br[kk, m] = phi[i, kk, m]
             if f0 >= 0:
                 for kk in range(3):
                     cr[nm + kk] = f0 + kk
@@ -230,13 +218,14 @@ def contact_jacobian(q, qt, dof, ref, body, r, on, nodes, w, pref, off, conv, vn
 
 @nb.njit(cache=True)
 def place_contacts(s, sdot, line, seg, x0, x1, first, deck, anchor, rest, radius, r, dr, ry, dry, points, shapes,
-                   qm, nm, on, nodes, w, pref, off, conv):
+                   qm, nm, on, nodes, w, pref, off, conv, phi):
     """Every contact's rail point at positions s [m] (rates ṡ [m/s]) on its rail line ``line``
     (lines concatenated: segments ``seg`` (· × 3 point indices), ranges x0, x1, line k's segments
     from first[k] to first[k + 1]; ``deck``: the line runs over the bridge): on the deck the three
     mesh points and quadratic weights (``bridges.modal_basis.Line.locate_with_slope``), else the
     approach ``anchor``; the offsets (lateral rest + ry, radius + r) and the convective rail
-    velocities ṡ·(∂u/∂s + r′) with the deck slopes from the modal coordinates qm at the step start."""
+    velocities ṡ·(∂u/∂s + r′) with the deck slopes from the modal coordinates qm at the step start;
+    ``phi`` (n × 3 × nm) the mode shapes interpolated at each deck point (what the residual reads)."""
     for i in range(s.shape[0]):
         k = line[i]
         a, b = first[k], first[k + 1]
@@ -274,6 +263,9 @@ def place_contacts(s, sdot, line, seg, x0, x1, first, deck, anchor, rest, radius
             for c in range(3):
                 pref[i, c] = w[i, 0] * points[nodes[i, 0], c] + w[i, 1] * points[nodes[i, 1], c] \
                     + w[i, 2] * points[nodes[i, 2], c]
+                for m in range(nm):
+                    phi[i, c, m] = w[i, 0] * shapes[nodes[i, 0], c, m] + w[i, 1] * shapes[nodes[i, 1], c, m] \
+                        + w[i, 2] * shapes[nodes[i, 2], c, m]
         else:
             for c in range(3):
                 w[i, c] = 0.0

@@ -152,7 +152,7 @@ class RailContacts(Feature):
                     a[idx] = v
         qm = self.support.modal_state(static)
         ck.place_contacts(s_c, sdot, line, seg, x0, x1, first, deck, anchor, rest, radius, *irr,
-                          el.points, el.shapes, qm, len(qm), el.on, el.nodes, el.w, el.pref, el.off, el.conv)
+                          el.points, el.shapes, qm, len(qm), el.on, el.nodes, el.w, el.pref, el.off, el.conv, el.phi)
         self._s, self._r, self._ry, self._ry_rate = s_c, irr[0], irr[2], sdot * irr[3]
         # the wheels move with their train's reference, also in static solutions (the velocity the
         # creepages see); straight tracks along x

@@ -18,6 +18,7 @@ from bridges.ffrf import BridgeBody
 from bridges.modal_basis import Line, ModalBasis
 from bridges.moving_contact import MovingRailPoint
 
+from .system_state import SystemState
 from .track_geometry import RailLine, TrackGeometry
 
 
@@ -48,6 +49,7 @@ class RigidSupport:
 
     def __init__(self, mbs: exu.MainSystem, bridge: BridgeBody | None, basis: ModalBasis | None, ground: int) -> None:
         self.mbs, self.bridge, self.basis, self.ground = mbs, bridge, basis, ground
+        self.system = SystemState(mbs)      # replaced by the run's shared one (assembly)
         self._modal_index = 0
         self._shape_y = self._shape_z = None
         self._uy = self._uz = None
@@ -89,7 +91,7 @@ class RigidSupport:
         if static:
             return np.zeros(n)
         i0 = self._modal_index
-        return np.asarray(self.mbs.systemData.GetODE2Coordinates())[i0:i0 + n]
+        return self.system.q()[i0:i0 + n]
 
     def locate(self, line: RailLine, s: np.ndarray) -> tuple:
         """Deck points of positions s [m] on ``line``: marker nodes, weights, on-the-bridge flags

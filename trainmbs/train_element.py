@@ -24,12 +24,14 @@ from scipy import sparse
 from . import element_kernel as ek
 from .car_builder import MAXWELL_NODE_MASS, CarBuilder
 from .feature import Feature
+from .system_state import SystemState
 from .vehicle_kinds import GRAVITY, BodyInfo, CarModel, Role
 
 #: coordinate slots of a body: u_x, u_y, u_z, φ, θ, ψ
 SLOTS = 6
 PLANAR_SLOTS = (1, 3, 5)        # y, roll, yaw: restrained in vertical-plane cars
 SPIN_SLOT = 4                   # pitch of a wheelset: held with kinematic spin
+SPIN_HOLD = 1e9                 # N·m/rad: the pitch hold of spinning wheelsets in static solutions
 
 
 @dataclass
@@ -42,6 +44,7 @@ class ElementLayout:
     free: list[list[bool]] = field(default_factory=list)                         # per body: the 6 slots
     gravity: list[bool] = field(default_factory=list)
     wheelset: list[bool] = field(default_factory=list)                           # per body
+    spin: list[float] = field(default_factory=list)         # per body: spin rate per speed [rad/m]
     point_body: list[int] = field(default_factory=list)                          # −1: track frame point
     point_r: list[tuple[float, float, float]] = field(default_factory=list)
     cartesian: list[tuple] = field(default_factory=list)        # (p0, p1, k3, c3, offset3, bump)
@@ -67,8 +70,6 @@ class ElementBuilder(CarBuilder):
     docstring); body numbers of its :class:`BodyInfo` are indices into the layout."""
 
     def __init__(self, gravity: float = GRAVITY, spin: str = "kinematic") -> None:
-        if spin != "kinematic":
-            raise NotImplementedError("the train element holds the wheelset spin (kinematic spin)")
         self.mbs = None
         self.ground = -1
         self.spin = spin
@@ -77,6 +78,9 @@ class ElementBuilder(CarBuilder):
 
     def rigid(self, car: CarModel, name: str, role: Role, b, pos, vel, omega, kind: str = "box") -> BodyInfo:
         k = self.layout.add_body(b.mass, (b.Ixx, b.Iyy, b.Izz), pos, True, wheelset=role is Role.WHEELSET)
+        speed = float(np.linalg.norm(vel))
+        # a spinning wheelset (dynamic spin): its spin rate per unit of its train's speed [rad/m]
+        self.layout.spin.append(float(omega[1]) / speed if speed > 0 and omega[1] else 0.0)
         info = BodyInfo(f"{car.name}/{name}", -1, k, role, kind, tuple(b.size), True, tuple(map(float, pos)),
                         tuple(map(float, vel)))
         car.bodies.append(info)
@@ -84,6 +88,7 @@ class ElementBuilder(CarBuilder):
 
     def point_mass(self, car: CarModel, name: str, role: Role, mass: float, pos, vel, size=(1.0, 1.0, 1.0)) -> BodyInfo:
         k = self.layout.add_body(mass, (0.0, 0.0, 0.0), pos, False, wheelset=role is Role.WHEELSET)
+        self.layout.spin.append(0.0)
         info = BodyInfo(f"{car.name}/{name}", -1, k, role, "box", tuple(size), False, tuple(map(float, pos)),
                         tuple(map(float, vel)))
         car.bodies.append(info)
@@ -105,7 +110,10 @@ class ElementBuilder(CarBuilder):
             self.layout.free[body.body][s] = False
 
     def spin_lock(self, car: CarModel, wheelset: BodyInfo) -> None:
-        self.layout.free[wheelset.body][SPIN_SLOT] = False
+        """Kinematic spin: the wheelset's pitch is restrained; dynamic spin: it is free (the
+        deviation from rolling at Ω = v/R), held only in static solutions."""
+        if self.spin == "kinematic":
+            self.layout.free[wheelset.body][SPIN_SLOT] = False
 
     def series_damper(self, b0: BodyInfo, p0, b1: BodyInfo, p1, length: float, damping: float,
                       series_stiffness: float) -> None:
@@ -113,6 +121,7 @@ class ElementBuilder(CarBuilder):
         if series_stiffness > 0:
             pos = np.array(b0.position) + np.array(p0, float)
             node = self.layout.add_body(MAXWELL_NODE_MASS, (0.0, 0.0, 0.0), pos, False, gravity=False)
+            self.layout.spin.append(0.0)
             mn = self.layout.add_point(node, (0.0, 0.0, 0.0))
             k = series_stiffness
             self.spring(m0, mn, (k, k, k), (0, 0, 0))
@@ -197,6 +206,14 @@ class TrainElement:
         self.rs_k = np.array([e[2] for e in L.rolls], float)
         self.track_x = np.zeros(3)
         self.track_v = np.zeros(3)
+        # spinning wheelsets (dynamic spin): bodies, their pitch slot, inertias, spin per speed;
+        # ``spin_speed`` [m/s] is set per step (their train's speed), ``hold`` in static solutions
+        sp = np.array(L.spin, float) if L.spin else np.zeros(nb)
+        self.spinning = np.flatnonzero((sp != 0.0) & (dof[:, SPIN_SLOT] >= 0))
+        self.spin_per_speed = sp[self.spinning]
+        self.spin_speed = np.zeros(len(self.spinning))
+        self.spin_inertia = np.array([L.mass[b][1:] for b in self.spinning], float).reshape(-1, 3)
+        self.hold = True
         # work arrays
         self._R = np.zeros((nb, 3, 3))
         self._G = np.zeros((nb, 3, 3))
@@ -210,6 +227,7 @@ class TrainElement:
         self._vals = np.zeros(cap)
         self.K0 = self.D0 = None
         self.mbs = mbs
+        self.system = SystemState(mbs)      # shared with the contact element by the assembly
         self.nodes = []
         for name, k in (("train bodies", self.n_bodies), ("contact bodies", self.n_wheelsets)):
             if k:
@@ -257,7 +275,24 @@ class TrainElement:
             n = self.n
             self.track_x[:], self.track_v[:] = q[n:n + 3], qt[n:n + 3]
         ek.element_forces(q, qt, *self._args(), self._R, self._G, self._X, self._V, self._W, f)
+        if len(self.spinning):
+            self._spin_forces(q, qt, f)
         return f
+
+    def _spin_forces(self, q: np.ndarray, qt: np.ndarray, f: np.ndarray) -> None:
+        """Gyroscopic moments −ω × (I·ω) of the spinning wheelsets, ω = (φ̇, Ω + θ̇, ψ̇) with the
+        rolling rate Ω (small rotations: body and global axes coincide); in static solutions a
+        stiff hold of the pitch instead (nothing else restrains it)."""
+        d = self.dof[self.spinning]
+        if self.hold:
+            f[d[:, 4]] -= SPIN_HOLD * q[d[:, 4]]
+            return
+        rates = np.where(d[:, 3:] >= 0, qt[np.maximum(d[:, 3:], 0)], 0.0)
+        wx, wy, wz = rates[:, 0], self.spin_per_speed * self.spin_speed + rates[:, 1], rates[:, 2]
+        ix, iy, iz = self.spin_inertia.T
+        for k, m in ((3, -wy * wz * (iz - iy)), (4, -wz * wx * (ix - iz)), (5, -wx * wy * (iy - ix))):
+            ok = d[:, k] >= 0
+            f[d[ok, k]] += m[ok]
 
     def _force(self, mbs, t, itemNumber, q, q_t):
         return self.forces(np.asarray(q), np.asarray(q_t))
@@ -267,7 +302,11 @@ class TrainElement:
         preloads' geometric terms."""
         c = ek.element_jacobian(q, qt, *self._args(), fac, fac_t, self._R, self._G, self._X, self._V, self._W,
                                 self._rows, self._cols, self._vals, 0)
-        return np.column_stack((self._rows[:c], self._cols[:c], self._vals[:c]))
+        out = np.column_stack((self._rows[:c], self._cols[:c], self._vals[:c]))
+        if len(self.spinning) and self.hold:
+            i = self.dof[self.spinning, SPIN_SLOT]
+            out = np.vstack([out, np.column_stack((i, i, np.full(len(i), fac * SPIN_HOLD)))])
+        return out
 
     def _jacobian(self, mbs, t, itemNumber, q, q_t, fODE2, fODE2_t):
         mc = exu.MatrixContainer()
@@ -277,11 +316,8 @@ class TrainElement:
     # --- state ---------------------------------------------------------------------------------
     def state(self, configuration=exu.ConfigurationType.Current) -> tuple[np.ndarray, np.ndarray]:
         """The element coordinates q and velocities q̇ in ``configuration``."""
-        sd = self.mbs.systemData
-        q = np.asarray(sd.GetODE2Coordinates(configuration=configuration))
-        qt = np.asarray(sd.GetODE2Coordinates_t(configuration=configuration))
         idx = self._global()
-        return q[idx], qt[idx]
+        return self.system.q(configuration)[idx], self.system.qt(configuration)[idx]
 
     def _global(self) -> np.ndarray:
         """The element's coordinates' indices in the system (after Assemble)."""
@@ -327,6 +363,7 @@ class TrainElement:
         if self.object is None:
             return
         q, qt = self.state()
+        self.hold = False
         K, D = self.tangent(q, qt)
         scale = max(np.abs(K).max(), 1.0)
         K[np.abs(K) < 1e-12 * scale] = 0.0
@@ -385,11 +422,19 @@ class TrainElementStep(Feature):
         if static or self.train.K0 is None or self.train.object is None:
             return
         self.record()
+        self.set_spin(t)
         frame = None
         if self._frame_mass is not None:
             acc = np.array([tr.direction * _acceleration(tr.profile, t) for tr in self.trains])
             frame = -(acc @ self._frame_mass)
         self.train.step(frame)
+
+    def set_spin(self, t: float) -> None:
+        """The spinning wheelsets' rolling rates at time t [s] (their trains' speeds)."""
+        el = self.train
+        if len(el.spinning):
+            el.spin_speed[:] = [float(self.trains[k].profile.velocity(t)) if k >= 0 else 0.0
+                                for k in self.body_train[el.spinning]]
 
     def record(self, final: bool = False) -> None:
         """Store the element's coordinates and accelerations now, at the state's time (in a
@@ -401,8 +446,8 @@ class TrainElementStep(Feature):
             self.t.pop(), self.q.pop(), self.qdd.pop()
         i0 = el.mbs.GetNodeODE2Index(el.nodes[0])
         self.t.append(tt)
-        self.q.append(np.asarray(sd.GetODE2Coordinates())[i0:i0 + el.n].copy())
-        self.qdd.append(np.asarray(sd.GetODE2Coordinates_tt())[i0:i0 + el.n].copy())
+        self.q.append(el.system.q()[i0:i0 + el.n].copy())
+        self.qdd.append(el.system.qdd()[i0:i0 + el.n].copy())
 
     def rows(self, t: np.ndarray, which: str = "qdd") -> np.ndarray:
         """The recorded ``which`` ("q" or "qdd") on the time grid t [s] (nt × n; NaN where no
