@@ -4,30 +4,25 @@ springs from Exudyn's linearised system vs an independent small-signal model wri
 import math
 
 import exudyn as exu
-import exudyn.itemInterface as eii
 import numpy as np
 import pytest
 from wheelset_rig import B, IZ, M, R0, W, rig_settings, wheelset_rig
 
 from trainmbs.consist import SpeedProfile
-from trainmbs.lateral import CreepParameters, add_wheelset_creep
+from trainmbs.lateral import CreepParameters
 from trainmbs.vehicle_types import GRAVITY, hertz_constant
 
 
 def wheelset_model(v, lam, f, y0=0.0, ky=0.0, kpsi=0.0):
     """The wheelset rig (``wheelset_rig``) with constant-G Hertz contacts and the linear creep
     element; optional lateral/yaw springs to the track."""
-    rig = wheelset_rig(v, y0, hertz_constant(R0))
-    mbs, body, keep = rig.mbs, rig.body, rig.keep
     params = CreepParameters(conicity=lam, r0=R0, b=B, wheel_load=W, f11=f, f22=f)
-    keep.append(add_wheelset_creep(mbs, body["bodyNumber"], rig.ground, 0.0, R0, params, rig.profile, 1))
-    if ky or kpsi:
-        mt = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=rig.ground, localPosition=[0.0, 0.0, R0]))
-        k = np.diag([0.0, ky, 0.0, 0.0, 0.0, kpsi])
-        mbs.AddObject(eii.ObjectConnectorRigidBodySpringDamper(markerNumbers=[mt, rig.body_marker], stiffness=k,
-                                                               damping=np.zeros((6, 6))))
-    mbs.Assemble()
-    return rig.sc, mbs, body, keep, params
+    rig = wheelset_rig(v, y0, hertz_constant(R0), creep=params)
+    for slot, k in ((1, ky), (5, kpsi)):
+        if k:
+            rig.coordinate_spring(slot, k)
+    rig.mbs.Assemble()
+    return rig, params
 
 
 def test_free_wheelset_kinematic_oscillation_wavelength_is_klingels():
@@ -35,14 +30,11 @@ def test_free_wheelset_kinematic_oscillation_wavelength_is_klingels():
     (Klingel) oscillation L = 2π√(r0 b/λ) = 11.7 m; inertia shortens it by (1 + O(m V² λ/f r0)) ≈
     0.1 %, so 2 % (the issue criterion) is met with margin."""
     lam, v = 0.1, 5.0
-    sc, mbs, body, keep, _ = wheelset_model(v, lam, 1e7, y0=2e-3)
+    rig, _ = wheelset_model(v, lam, 1e7, y0=2e-3)
     s = rig_settings(6.0, 6000)
-    sens = mbs.AddSensor(eii.SensorBody(bodyNumber=body["bodyNumber"], outputVariableType=exu.OutputVariableType.Position,
-                                        storeInternal=True))
-    mbs.Assemble()
-    exu.SolveDynamic(mbs, s)
-    d = mbs.GetSensorStoredData(sens)
-    x, y = d[:, 1], d[:, 2]
+    exu.SolveDynamic(rig.mbs, s)
+    _, d = rig.positions()
+    x, y = d[:, 0], d[:, 1]
     crossings = x[1:][(y[:-1] > 0) & (y[1:] <= 0)]
     wavelength = float(np.mean(np.diff(crossings)))
     klingel = 2 * math.pi * math.sqrt(R0 * B / lam)
@@ -60,16 +52,13 @@ def small_signal_eigs(v, lam, f, params, ky, kpsi):
 
 
 def exudyn_eigs(v, lam, f, ky, kpsi):
-    sc, mbs, body, keep, params = wheelset_model(v, lam, f, ky=ky, kpsi=kpsi)
-    Mm, K, D = mbs.ComputeLinearizedSystem(exu.SimulationSettings())
+    rig, params = wheelset_model(v, lam, f, ky=ky, kpsi=kpsi)
+    Mm, K, D = rig.mbs.ComputeLinearizedSystem(exu.SimulationSettings())
     Mm, K, D = (np.asarray(a) for a in (Mm, K, D))
-    i0 = mbs.GetNodeODE2Index(body["nodeNumber"])
-    # lateral y and the yaw Euler parameter (ψ ≈ 2 e3) of the wheelset: condense the rest statically
-    keepdofs = [i0 + 1, i0 + 6]
-    scale = np.diag([1.0, 2.0])          # e3 = ψ/2 → ψ coordinates
+    # lateral y and yaw ψ of the wheelset (coordinates of the train element): condense the rest statically
+    keepdofs = [rig.train.global_index(rig.body["bodyNumber"], slot) for slot in (1, 5)]
     sel = np.ix_(keepdofs, keepdofs)
-    T = np.linalg.inv(scale)
-    Mr, Kr, Dr = (T.T @ a[sel] @ T for a in (Mm, K, D))
+    Mr, Kr, Dr = (a[sel] for a in (Mm, K, D))
     A = np.block([[np.zeros((2, 2)), np.eye(2)], [-np.linalg.solve(Mr, Kr), -np.linalg.solve(Mr, Dr)]])
     return np.linalg.eigvals(A), params
 
@@ -134,14 +123,14 @@ def test_creep_forces_saturate_at_friction_times_load():
     creep force 2 f22 ψ ≫ μ W) carries a lateral creep force of μ·2W (both wheels), within the
     SHE limit (exactly μN for β > 3)."""
     f, lam = 8e6, 0.15
-    sc, mbs, body, keep, params = wheelset_model(20.0, lam, f)
-    conn = keep[-1][0]
+    rig, params = wheelset_model(20.0, lam, f)
+    mbs = rig.mbs
     q = np.array(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial))
-    i0 = mbs.GetNodeODE2Index(body["nodeNumber"])
     psi = 0.02
-    q[i0 + 3], q[i0 + 6] = math.cos(psi / 2) - 1.0, math.sin(psi / 2)     # Euler parameters of yaw ψ
+    q[rig.train.global_index(rig.body["bodyNumber"], 5)] = psi          # yaw ψ of the wheelset
     mbs.systemData.SetODE2Coordinates(q, configuration=exu.ConfigurationType.Current)
-    fy = mbs.GetObjectOutput(conn, exu.OutputVariableType.ForceLocal)[1]
+    rig.element.evaluate()
+    fy = rig.element.cw_force[0, 1]                                     # the creep element's lateral force
     assert abs(fy) == pytest.approx(params.friction * 2 * params.wheel_load, rel=1e-3)
 
 
