@@ -31,7 +31,7 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
 import pytest
-from wheelset_rig import R0, rig_settings, wheelset_rig
+from wheelset_rig import rig_settings, wheelset_rig
 
 from trainmbs.safety import nadal_limit
 from trainmbs.wheel_rail.wheel_table import wheel_table
@@ -49,34 +49,25 @@ def climb(mu: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     rig = wheelset_rig(V, 0.0, 5e-8, wheel_table=tab, friction=mu, load=LOAD, damping=DAMPING)
     mbs = rig.mbs
     # yaw spring to the angle of attack, lateral force on the axle
-    mg = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=rig.ground, localPosition=[0.0, 0.0, R0]))
-    k, d = np.zeros((6, 6)), np.zeros((6, 6))
-    k[5, 5], d[5, 5] = 1e8, 1e5
-    yaw = mbs.AddObject(eii.ObjectConnectorRigidBodySpringDamper(markerNumbers=[mg, rig.body_marker], stiffness=k,
-                                                                 damping=d))
-    mc = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=rig.body["bodyNumber"], localPosition=[0.0, 0.0, 0.0]))
-    push = mbs.AddLoad(eii.LoadForceVector(markerNumber=mc, loadVector=[0.0, 0.0, 0.0]))
-    left = rig.wheels.wheels[0][2].ground_connector
+    yaw = rig.coordinate_spring(5, 1e8, 1e5)
+    push = mbs.AddLoad(eii.LoadCoordinate(markerNumber=rig.coordinate_marker(1), load=0.0))
 
     def pre(mbs, t):
         rig.update()
-        mbs.SetObjectParameter(yaw, "offset", [0.0, 0.0, 0.0, 0.0, 0.0, PSI0 * min(t / T_YAW, 1.0)])
-        mbs.SetLoadParameter(push, "loadVector", [0.0, H_MAX * min(max(t - T_YAW, 0.0) / (T_END - T_YAW), 1.0), 0.0])
+        mbs.SetObjectParameter(yaw, "offset", PSI0 * min(t / T_YAW, 1.0))
+        mbs.SetLoadParameter(push, "load", H_MAX * min(max(t - T_YAW, 0.0) / (T_END - T_YAW), 1.0))
         # stop once the wheel is well up the flange (it would go on over the rail)
-        return mbs.GetObjectOutput(left, exu.OutputVariableType.Displacement)[1] < 0.012
+        return rig.element.disp[0, 1] < 0.012
 
     mbs.SetPreStepUserFunction(pre)
-    force = mbs.AddSensor(eii.SensorObject(objectNumber=left, outputVariableType=exu.OutputVariableType.Force,
-                                           storeInternal=True))
-    disp = mbs.AddSensor(eii.SensorObject(objectNumber=left, outputVariableType=exu.OutputVariableType.Displacement,
-                                          storeInternal=True))
     mbs.Assemble()
     rig.update()
     s = rig_settings(T_END, int(T_END * 1000))
     s.timeIntegration.newton.useModifiedNewton = True
     exu.SolveDynamic(mbs, s)
-    f, u = mbs.GetSensorStoredData(force), mbs.GetSensorStoredData(disp)
-    return f[:, 2], -f[:, 3], u[:, 2], rig.wheels.missed
+    _, F, D = rig.contact_rows()                 # every step: the left wheel's contact
+    f, u = F[:, 0], D[:, 0]
+    return f[:, 1], -f[:, 2], u[:, 1], rig.wheels.missed
 
 
 @pytest.mark.parametrize("mu", [0.3, 0.5])

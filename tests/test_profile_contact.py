@@ -87,20 +87,18 @@ def test_s1002_free_wheelset_follows_the_nonlinear_low_speed_limit():
     amp, v = 3e-3, 1.0
     tab = wheel_table()
     rig = wheelset_rig(v, amp, 5e-8, wheel_table=tab)
-    mbs, body = rig.mbs, rig.body
+    mbs = rig.mbs
 
     def pre(mbs, t):
         rig.update()
         return True
 
     mbs.SetPreStepUserFunction(pre)
-    sens = mbs.AddSensor(eii.SensorBody(bodyNumber=body["bodyNumber"], outputVariableType=exu.OutputVariableType.Position,
-                                        storeInternal=True))
     mbs.Assemble()
     rig.update()
     exu.SolveDynamic(mbs, rig_settings(16.0, 8000))
-    d = mbs.GetSensorStoredData(sens)
-    x, y = d[:, 1], d[:, 2]
+    _, d = rig.positions()
+    x, y = d[:, 0], d[:, 1]
     ref = low_speed_limit(tab, x, amp)
     assert ref[-1000:].max() < 0.85 * amp  # the reference does decay: the inclined normal forces act
     err = np.abs(ref - y).max() / amp
@@ -265,18 +263,16 @@ def test_wheelset_dropped_on_the_rails_peaks_at_the_hertz_energy_balance():
     top = col["height"].max()
     z_touch = R0 + top                                         # centre height at the first touch
     q0 = list(mbs.GetNode(node)["initialCoordinates"])
-    q0[2] = z_touch + drop - mbs.GetNode(node)["referenceCoordinates"][2]
+    q0[rig.index(2)] = z_touch + drop - rig.train.ref[rig.body["bodyNumber"]][2]    # the wheelset's u_z
     mbs.SetNodeParameter(node, "initialCoordinates", q0)
     mbs.SetPreStepUserFunction(lambda mbs, t: (rig.update(), True)[1])
-    left = rig.wheels.wheels[0][2].ground_connector
-    force = mbs.AddSensor(eii.SensorObject(objectNumber=left, outputVariableType=exu.OutputVariableType.Force,
-                                           storeInternal=True))
     mbs.Assemble()
     rig.update()
     s = rig_settings(0.022, 1100)
     s.solution.sensors.writePeriod = 2e-5
     exu.SolveDynamic(mbs, s)
-    peak = float(np.max(-mbs.GetSensorStoredData(force)[:, 3]))
+    _, force, _ = rig.contact_rows()                       # every step: the left wheel's contact force
+    peak = float(np.max(-force[:, 0, 2]))
     kv = col["hertz_G"] ** -1.5 * np.cos(col["delta"]) ** 2.5
     gap = top - col["height"]
     m = W / GRAVITY                                       # half the wheelset: W is its weight share
