@@ -171,8 +171,10 @@ def wheelset_rig(v: float, y0: float, hertz_G: float, wheel_table=None, friction
     rig = Rig(sc, mbs, ground, {"bodyNumber": ws.body, "nodeNumber": node}, profile, train, element, stepper, rails,
               wheels)
     mbs.SetPreStepUserFunction(lambda mbs, t: (rig.update(t), True)[1])
+    rails.update(0.0, True)     # the contacts on their rails before the first evaluation
     mbs.Assemble()
     train.linearise()           # the run's mode: about the start (the guidance spring is linear)
+    mbs.Assemble()              # (the element's new matrices take effect on assembly, as after the static solution)
     rig.update(0.0)
     return rig
 
