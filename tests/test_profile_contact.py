@@ -17,7 +17,6 @@ contact damping that stops the rig's bounce the error is 0.35 % at 0.5 m/s, 0.7 
 contact passes the tread's two-point zone; +1.3 %) and the one-step lag of the yaw angle in the
 lateral creepage and of the creepage magnitude in the saturation; measured 1.9 % at the test's 1 m/s, 2 ms steps."""
 import exudyn as exu
-import exudyn.itemInterface as eii
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -167,10 +166,6 @@ def test_profile_contact_forces_reach_the_deck_where_the_wheels_are():
     train = Train("t", (load_vehicle("ICE3-TRAILER"),), 0, 1, -1.0, SpeedProfile(speed=v))
     model = build_model([train], basis, irregularity=alignment, lateral="profile")
     static_equilibrium(model)
-    mbs = model.mbs
-    sensors = [[mbs.AddSensor(eii.SensorObject(objectNumber=k, outputVariableType=exu.OutputVariableType.Force,
-                                               storeInternal=True)) for k in c.contact.connectors]
-               for c in model.contacts]
     t_end = (SPAN + 2.0 + train.length) / v
     raw = simulate(model, t_end, SolverSettings())
     assert raw.status == "completed"
@@ -178,11 +173,11 @@ def test_profile_contact_forces_reach_the_deck_where_the_wheels_are():
     n = len(basis.frequencies)
     modal_force = np.zeros((len(t), n))
     lateral_force = np.zeros((len(t), n))
+    rc = model.rail_contacts
+    forces = rc.recorded(rc._rec_f, t)        # every contact's force on its rail point, recorded each step
     for i, c in enumerate(model.contacts):
         line = c.contact.line
-        f = mbs.GetSensorStoredData(sensors[i][1])              # the bridge connector (force on the rail)
-        _, keep = np.unique(f[:, 0], return_index=True)
-        f = interp1d(f[keep, 0], f[keep, 1:], axis=0, bounds_error=False, fill_value=0.0)(t)
+        f = forces[:, i]
         nodes, w, on = line.locate(raw.s[:, i])
         for comp in range(3):
             phi = np.einsum("mk,mkn->mn", w, basis.shapes[comp::3][nodes])
