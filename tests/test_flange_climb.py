@@ -19,8 +19,8 @@ away from the lateral direction by at most 9° — its lateral share ≥ 0.988, 
 Nadal +0.4 % (μ = 0.3) / +0.7 % (μ = 0.5) — plus the ramp's inertia and damping forces. With the
 friction force pointing the other way the limit would be (tan δ + μ)/(1 − μ tan δ) (negative: no climb
 at all), with μ = 0 tan δ = 2.75: the test fails for a wrong creep direction, a missing saturation or
-a wrong normal direction. Measured while climbing: 1.3439 vs 1.3416 (μ = 0.3, +0.17 %), 0.9498 vs
-0.9468 (μ = 0.5, +0.31 %); largest Y/Q +0.75 % and +1.6 % (the root–flank transient). The contact damping (1e5 N·s/m of the penetration rate) keeps the undamped flange
+a wrong normal direction. Measured while climbing: 1.3449 vs 1.3416 (μ = 0.3, +0.24 %), 0.9513 vs
+0.9468 (μ = 0.5, +0.48 %); largest Y/Q +0.67 % and +2.1 % (the root–flank transient). The contact damping (1e5 N·s/m of the penetration rate) keeps the undamped flange
 contact from chattering; the spring–mass rig has no suspension to do it.
 """
 from __future__ import annotations

@@ -140,8 +140,8 @@ def test_profile_contact_forces_reach_the_deck_where_the_wheels_are():
     forces, longitudinal creep), projected on the mode shapes at the contact point and integrated with
     the basis' own modal damping (scipy, force linear between samples), the constant loads taken from
     the static start. Tolerance 3 % of each mode's peak: the generalized-α integration (ρ∞ = 0.8,
-    1 ms; its period error at 25 Hz is (ωh)²/12 = 2 %) and 1 ms force sampling; measured 0.02–0.9 %
-    (torsion largest). Without the lateral components of the wheel forces the lateral mode's
+    1 ms; its period error at 25 Hz is (ωh)²/12 = 2 %) and 1 ms force sampling; measured 0.01–0.7 %
+    (the 32.9 Hz mode largest, torsion 0.5 %). Without the lateral components of the wheel forces the lateral mode's
     superposition misses by more than 50 % (asserted), so the test sees whether the lateral
     reactions reach the deck."""
     from scipy.interpolate import interp1d
