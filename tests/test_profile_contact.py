@@ -17,7 +17,6 @@ contact damping that stops the rig's bounce the error is 0.35 % at 0.5 m/s, 0.7 
 contact passes the tread's two-point zone; +1.3 %) and the one-step lag of the yaw angle in the
 lateral creepage and of the creepage magnitude in the saturation; measured 1.9 % at the test's 1 m/s, 2 ms steps."""
 import exudyn as exu
-import exudyn.itemInterface as eii
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -87,20 +86,18 @@ def test_s1002_free_wheelset_follows_the_nonlinear_low_speed_limit():
     amp, v = 3e-3, 1.0
     tab = wheel_table()
     rig = wheelset_rig(v, amp, 5e-8, wheel_table=tab)
-    mbs, body = rig.mbs, rig.body
+    mbs = rig.mbs
 
     def pre(mbs, t):
         rig.update()
         return True
 
     mbs.SetPreStepUserFunction(pre)
-    sens = mbs.AddSensor(eii.SensorBody(bodyNumber=body["bodyNumber"], outputVariableType=exu.OutputVariableType.Position,
-                                        storeInternal=True))
     mbs.Assemble()
     rig.update()
     exu.SolveDynamic(mbs, rig_settings(16.0, 8000))
-    d = mbs.GetSensorStoredData(sens)
-    x, y = d[:, 1], d[:, 2]
+    _, d = rig.positions()
+    x, y = d[:, 0], d[:, 1]
     ref = low_speed_limit(tab, x, amp)
     assert ref[-1000:].max() < 0.85 * amp  # the reference does decay: the inclined normal forces act
     err = np.abs(ref - y).max() / amp
@@ -143,8 +140,8 @@ def test_profile_contact_forces_reach_the_deck_where_the_wheels_are():
     forces, longitudinal creep), projected on the mode shapes at the contact point and integrated with
     the basis' own modal damping (scipy, force linear between samples), the constant loads taken from
     the static start. Tolerance 3 % of each mode's peak: the generalized-α integration (ρ∞ = 0.8,
-    1 ms; its period error at 25 Hz is (ωh)²/12 = 2 %) and 1 ms force sampling; measured 0.02–0.9 %
-    (torsion largest). Without the lateral components of the wheel forces the lateral mode's
+    1 ms; its period error at 25 Hz is (ωh)²/12 = 2 %) and 1 ms force sampling; measured 0.01–0.7 %
+    (the 32.9 Hz mode largest, torsion 0.5 %). Without the lateral components of the wheel forces the lateral mode's
     superposition misses by more than 50 % (asserted), so the test sees whether the lateral
     reactions reach the deck."""
     from scipy.interpolate import interp1d
@@ -169,10 +166,6 @@ def test_profile_contact_forces_reach_the_deck_where_the_wheels_are():
     train = Train("t", (load_vehicle("ICE3-TRAILER"),), 0, 1, -1.0, SpeedProfile(speed=v))
     model = build_model([train], basis, irregularity=alignment, lateral="profile")
     static_equilibrium(model)
-    mbs = model.mbs
-    sensors = [[mbs.AddSensor(eii.SensorObject(objectNumber=k, outputVariableType=exu.OutputVariableType.Force,
-                                               storeInternal=True)) for k in c.contact.connectors]
-               for c in model.contacts]
     t_end = (SPAN + 2.0 + train.length) / v
     raw = simulate(model, t_end, SolverSettings())
     assert raw.status == "completed"
@@ -180,11 +173,11 @@ def test_profile_contact_forces_reach_the_deck_where_the_wheels_are():
     n = len(basis.frequencies)
     modal_force = np.zeros((len(t), n))
     lateral_force = np.zeros((len(t), n))
+    rc = model.rail_contacts
+    forces = rc.recorded(rc._rec_f, t)        # every contact's force on its rail point, recorded each step
     for i, c in enumerate(model.contacts):
         line = c.contact.line
-        f = mbs.GetSensorStoredData(sensors[i][1])              # the bridge connector (force on the rail)
-        _, keep = np.unique(f[:, 0], return_index=True)
-        f = interp1d(f[keep, 0], f[keep, 1:], axis=0, bounds_error=False, fill_value=0.0)(t)
+        f = forces[:, i]
         nodes, w, on = line.locate(raw.s[:, i])
         for comp in range(3):
             phi = np.einsum("mk,mkn->mn", w, basis.shapes[comp::3][nodes])
@@ -265,18 +258,16 @@ def test_wheelset_dropped_on_the_rails_peaks_at_the_hertz_energy_balance():
     top = col["height"].max()
     z_touch = R0 + top                                         # centre height at the first touch
     q0 = list(mbs.GetNode(node)["initialCoordinates"])
-    q0[2] = z_touch + drop - mbs.GetNode(node)["referenceCoordinates"][2]
+    q0[rig.index(2)] = z_touch + drop - rig.train.ref[rig.body["bodyNumber"]][2]    # the wheelset's u_z
     mbs.SetNodeParameter(node, "initialCoordinates", q0)
     mbs.SetPreStepUserFunction(lambda mbs, t: (rig.update(), True)[1])
-    left = rig.wheels.wheels[0][2].ground_connector
-    force = mbs.AddSensor(eii.SensorObject(objectNumber=left, outputVariableType=exu.OutputVariableType.Force,
-                                           storeInternal=True))
     mbs.Assemble()
     rig.update()
     s = rig_settings(0.022, 1100)
     s.solution.sensors.writePeriod = 2e-5
     exu.SolveDynamic(mbs, s)
-    peak = float(np.max(-mbs.GetSensorStoredData(force)[:, 3]))
+    _, force, _ = rig.contact_rows()                       # every step: the left wheel's contact force
+    peak = float(np.max(-force[:, 0, 2]))
     kv = col["hertz_G"] ** -1.5 * np.cos(col["delta"]) ** 2.5
     gap = top - col["height"]
     m = W / GRAVITY                                       # half the wheelset: W is its weight share
