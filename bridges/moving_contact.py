@@ -1,9 +1,6 @@
-"""Moving contact points and moving forces along a rail line of the FFRF bridge.
+"""Moving forces along a rail line of the FFRF bridge.
 
-A :class:`MovingRailPoint` is a contact's point on the deck: a MarkerSuperElementPosition whose
-three mesh nodes and quadratic Lagrange weights follow the position s each step (exact along Hex20
-edges; on the beam spine the quadratic through exact mode values 0.5 m apart at 1 m elements, see
-:func:`Line.locate`); off the bridge the contact uses its own approach marker. A :class:`MovingRailForce` applies a force with the element's own
+A :class:`MovingRailForce` applies a force with the element's own
 interpolation (:meth:`Line.locate_exact`, cubic on the beam spine) split over markers of at most
 two nodes, so its modal force is the fast path's exactly (:func:`bridges.moving_loads.point_modal_forces`);
 :func:`place_forces` places all forces of one rail line at once, releasing those off the line.
@@ -49,35 +46,6 @@ def allocation_warning_off() -> Iterator[None]:
         exu_solver.solverCheckMemoryAllocationsThreshold = old
 
 
-class MovingRailPoint:
-    """One moving point on rail line ``line`` of ``body``: a MarkerSuperElementPosition
-    ``bridge_marker`` whose three mesh nodes and quadratic weights (:meth:`Line.locate`) follow the
-    point; :meth:`place` moves it (a caller locates many points at once with
-    :meth:`Line.locate`). Off the bridge the point is the caller's (its own approach marker)."""
-
-    def __init__(self, mbs: exu.MainSystem, body: BridgeBody, line: Line, s0: float = -1.0) -> None:
-        self.mbs = mbs
-        self.line = line
-        self.body = body
-        idx, w, on = line.locate(s0)
-        self.nodes = [int(i) for i in idx[0]]
-        self.weights = [float(v) for v in (w[0] if on[0] else (1.0, 0.0, 0.0))]
-        self.bridge_marker = mbs.AddMarker(eii.MarkerSuperElementPosition(
-            bodyNumber=body.object, meshNodeNumbers=self.nodes, weightingFactors=self.weights,
-            visualization=eii.VMarkerSuperElementPosition(show=False)))
-        self.on_bridge = bool(on[0])
-        self.s = float(s0)
-
-    def place(self, nodes: list[int], weights: list[float], s: float) -> None:
-        """Put the marker at segment ``nodes`` with ``weights`` (position s [m] on the bridge);
-        the node list is sent to Exudyn only when the segment changes."""
-        if nodes != self.nodes:
-            self.nodes = nodes
-            self.mbs.SetMarkerParameter(self.bridge_marker, "meshNodeNumbers", nodes)
-        self.mbs.SetMarkerParameter(self.bridge_marker, "weightingFactors", weights)
-        self.weights, self.on_bridge, self.s = weights, True, float(s)
-
-
 class MovingRailForce:
     """A vertical force moving along rail line ``line`` of ``body`` on the bridge.
 
@@ -86,7 +54,7 @@ class MovingRailForce:
     most two nodes each, and the full force acts on both: the generalised force Σ_m J_mᵀ F =
     F·Σ_k w_k φ_k is that of one marker over all points, while each marker stays small (marker cost
     grows with its node count, exudyn notes §3). The markers' positions carry no meaning; use
-    :class:`MovingRailPoint` where a contact needs the rail position.
+    the contact element (``trainmbs.contact_element``) where a contact needs the rail position.
     """
 
     def __init__(self, mbs: exu.MainSystem, body: BridgeBody, line: Line) -> None:

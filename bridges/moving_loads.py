@@ -104,8 +104,8 @@ def point_modal_forces(basis: ModalBasis, lines: Sequence[Line | None], s: np.nd
 
     ``exact``: interpolate with the element's own shape functions (:meth:`Line.locate_exact`, as
     :class:`~bridges.moving_contact.MovingRailForce` applies a force); False: with the 3-node
-    quadratic of :meth:`Line.locate` (as a :class:`~bridges.moving_contact.MovingRailPoint`
-    marker applies a contact force)."""
+    quadratic of :meth:`Line.locate` (as the train's contact element applies a contact force at a
+    rail point, ``trainmbs.contact_kernel``)."""
     return -_point_sum(basis.shape_z(), lines, s, Q, exact)
 
 

@@ -10,7 +10,8 @@ from exudyn.utilities import InertiaCuboid
 from trainmbs.consist import SpeedProfile
 from trainmbs.creep_kernel import (N_PARAM, N_STATE, P_GAP, creep_kernel_parameters, wheelset_creep,
                                    wheelsets_creep)
-from trainmbs.lateral import CreepParameters, add_wheelset_creep, creep_parameters_from_profiles
+from reference_laws import add_wheelset_creep
+from trainmbs.lateral import CreepParameters, creep_parameters_from_profiles
 
 Y_TRACK, Z_AXLE = 0.2, 0.46
 PROFILES = {

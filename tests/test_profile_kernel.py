@@ -25,8 +25,9 @@ import exudyn.itemInterface as eii
 import numpy as np
 import pytest
 
-from trainmbs.profile_kernel import WheelLawInputs, law_inputs, wheel_law, wheel_laws
-from trainmbs.wheel_contact import ProfileWheelLaw, WheelContactSettings
+from reference_laws import ProfileWheelLaw, WheelLawInputs, law_inputs
+from trainmbs.profile_kernel import wheel_law, wheel_laws
+from trainmbs.wheel_contact import WheelContactSettings
 from trainmbs.wheel_rail.wheel_table import MAX_SLOPE, wheel_table
 
 esym = exu.symbolic

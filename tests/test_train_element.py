@@ -17,9 +17,10 @@ import pytest
 from exudyn.rigidBodyUtilities import AngularVelocity2EulerParameters_t
 
 from bridges.integration import dynamic_settings
+from exudyn_bodies import ExudynCarBuilder
 from trainmbs.car_builder import CarBuilder
 from trainmbs.scenario import load_scenario
-from trainmbs.train_element import ElementBuilder, TrainElement
+from trainmbs.train_element import TrainElement
 from trainmbs.vehicle_kinds import Placement
 
 KW, CW = (2e7, 3e7, 2e9), (1e4, 1e4, 1e4)        # wheel-point ground springs [N/m], dampers [N·s/m]
@@ -56,7 +57,7 @@ def _old(n_cars):
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
     ground = mbs.AddObject(eii.ObjectGround())
-    b = CarBuilder(mbs, ground)
+    b = ExudynCarBuilder(mbs, ground)
     cars = _cars(b, n_cars)
     for cp in (cp for c in cars for cp in c.contacts):
         ref = np.array(cp.wheelset.position) + np.array([0.0, cp.y, 0.0])
@@ -85,7 +86,7 @@ def _old(n_cars):
 def _new(n_cars, linearised):
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
-    b = ElementBuilder()
+    b = CarBuilder()
     cars = _cars(b, n_cars)
     for cp in (cp for c in cars for cp in c.contacts):
         b.spring(b.frame_point(np.array(cp.wheelset.position) + np.array([0.0, cp.y, 0.0])), cp.marker, KW, CW)
@@ -148,7 +149,7 @@ def test_dynamic_spin_gives_the_gyroscopic_moments_of_a_spinning_wheelset():
 
     v, radius = 50.0, 0.46
     ws = Body(mass=1800.0, Ixx=1100.0, Iyy=120.0, Izz=1100.0, size=(0.92, 2.0, 0.92))
-    b = ElementBuilder(spin="dynamic")
+    b = CarBuilder(spin="dynamic")
     car = CarModel("c", None, centre=0.0)
     info = b.rigid(car, "ws0", Role.WHEELSET, ws, (0.0, 0.0, radius), (v, 0.0, 0.0), (0.0, v / radius, 0.0))
     b.spin_lock(car, info)
@@ -162,7 +163,7 @@ def test_dynamic_spin_gives_the_gyroscopic_moments_of_a_spinning_wheelset():
     omega = v / radius
     assert f[el.dof[0, 3]] == pytest.approx((ws.Iyy - ws.Izz) * omega * 0.02, rel=1e-12)
     assert f[el.dof[0, 5]] == pytest.approx((ws.Ixx - ws.Iyy) * omega * -0.03, rel=1e-12)
-    kinematic = ElementBuilder()
+    kinematic = CarBuilder()
     info = kinematic.rigid(car, "ws0", Role.WHEELSET, ws, (0.0, 0.0, radius), (v, 0.0, 0.0), (0.0, 0.0, 0.0))
     kinematic.spin_lock(car, info)
     assert TrainElement(exu.SystemContainer().AddSystem(), kinematic.layout).n == 5

@@ -3,7 +3,6 @@ vehicle eigenfrequencies, speed profiles, interaction vs moving forces."""
 import dataclasses
 import math
 
-import exudyn as exu
 import numpy as np
 import pytest
 
@@ -11,29 +10,37 @@ from bridges import BridgeDefinition, Damping, ModeSelection, Section
 from bridges.beam_model import build_beam_basis
 from trainmbs.assembly import build_model, static_equilibrium
 from trainmbs.consist import SpeedProfile, Train
-from trainmbs.contact import hertz_force
 from trainmbs.metrics import analyse
 from trainmbs.simulation import simulate
 from trainmbs.solver_settings import SolverSettings
 from trainmbs.vehicle_types import GRAVITY, hertz_constant, hertz_stiffness, load_vehicle
 
 
-def test_compiled_hertz_law_equals_python_reference():
-    sc = exu.SystemContainer()
-    mbs = sc.AddSystem()
-    from trainmbs.contact import CompiledLaws
-    laws = CompiledLaws(mbs)
-    uf, cy, cz = laws.law("hertz")
-    cy.SetValue(0.03)
-    cz.SetValue(-0.02)
-    stiff, damp = [5e7, 4e7, 1.2e11], [2e5, 1e5, 3e4]
+def hertz_force(displacement: np.ndarray, velocity: np.ndarray, stiffness: np.ndarray,
+                damping: np.ndarray, conv: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+    """Plain-Python Hertz contact law (Zhai; Yang–Yau–Wu ch. 10): the connector force (x, y, z) [N]
+    for displacement p_wheel − p_rail − offset [m], relative velocity [m/s] and the convective rail
+    velocities ``conv`` (y, z) [m/s]; N = C_H·δ^{3/2} for δ = −d_z > 0, none in separation."""
+    d = -displacement[2]
+    fz = -stiffness[2] * d**1.5 + damping[2] * (velocity[2] - conv[1]) if d > 0 else 0.0
+    return np.array([0.0, stiffness[1] * displacement[1] + damping[1] * (velocity[1] - conv[0]), fz])
+
+
+def test_contact_kernel_hertz_law_equals_python_reference():
+    """The contact element's normal and lateral law (``trainmbs.contact_kernel``) against the plain
+    reference above, in and out of contact, to round-off; its returned tangent ∂f_z/∂d_z is
+    1.5·C_H·δ^{1/2} in contact and 0 in separation."""
+    from trainmbs.contact_kernel import _law
+    stiff, damp = np.array([[0.0, 4e7, 1.2e11]]), np.array([[0.0, 1e5, 3e4]])
+    conv, hertz, F = np.array([[0.03, -0.02]]), np.array([True]), np.zeros(3)
     rng = np.random.default_rng(0)
     for _ in range(50):
         d = rng.normal(scale=[1e-3, 1e-3, 1e-4])
         v = rng.normal(scale=0.05, size=3)
-        ref = hertz_force(d, v, np.array(stiff), np.array(damp), conv=(0.03, -0.02))
-        got = np.array(uf.Evaluate(mbs, 0.0, 0, list(d), list(v), stiff, damp, [0, 0, 0]))
-        assert np.allclose(got, ref, rtol=1e-12, atol=1e-9)
+        ref = hertz_force(d, v, stiff[0], damp[0], conv=(0.03, -0.02))
+        kz = _law(0, d, v, stiff, damp, conv, hertz, F)
+        assert np.allclose(F, ref, rtol=1e-12, atol=1e-9)
+        assert kz == pytest.approx(1.5 * stiff[0, 2] * np.sqrt(max(-d[2], 0.0)), rel=1e-12, abs=1e-6)
 
 
 def test_hertz_constant_and_linear_stiffness_of_the_data_notes():

@@ -1,6 +1,6 @@
 """Test rig shared by the wheelset tests: one wheelset rolling on rigid straight track, built as the
 package runs its trains (issue 14): the wheelset a body of the train element
-(``trainmbs.train_element``, built through its ``ElementBuilder``, spin held) with the longitudinal
+(``trainmbs.train_element``, built through the car builder, spin held) with the longitudinal
 guidance at the axle centre, and its two wheels' contacts (Hertz normal law without lateral
 restraint, or the per-wheel profile law) and optionally a linear creep element in the contact
 element (``trainmbs.contact_element``) on the rails of a rigid track. ``Rig.update`` is the run's
@@ -21,7 +21,8 @@ from trainmbs.contact_models.base import CENTRE_GUIDANCE_C, CENTRE_GUIDANCE_K
 from trainmbs.rail_contacts import ContactInfo, ElementContact, RailContacts
 from trainmbs.track_geometry import TrackGeometry
 from trainmbs.track_support import RigidSupport
-from trainmbs.train_element import ElementBuilder, TrainElement, TrainElementStep
+from trainmbs.car_builder import CarBuilder
+from trainmbs.train_element import TrainElement, TrainElementStep
 from trainmbs.vehicle_kinds import CarModel, ContactPoint, Role
 from trainmbs.vehicle_types import GRAVITY, Body
 
@@ -123,7 +124,7 @@ def wheelset_rig(v: float, y0: float, hertz_G: float, wheel_table=None, friction
         z0 = R0 + 0.5 * (hl + hr) - 0.5 * g * w ** (2 / 3)
         roll = float(hl - hr) / (2 * B)
     profile = SpeedProfile(speed=v)
-    builder = ElementBuilder()
+    builder = CarBuilder()
     car = CarModel("rig", None)     # type: ignore[arg-type]   (no vehicle type: the rig's own body)
     ws = builder.rigid(car, "ws0", Role.WHEELSET, Body(mass=M, Ixx=IZ, Iyy=120.0, Izz=IZ, cog_height=R0),
                        (0.0, 0.0, R0), (v, 0.0, 0.0), (0.0, 0.0, 0.0), kind="cylinder")

@@ -25,7 +25,6 @@ from bridges.modal_basis import ModalBasis
 from .car_bodies import CarBodies
 from .car_builder import CarBuilder
 from .consist import Train
-from .contact import CompiledLaws, RailContact
 from .contact_models import model_class
 from .contact_models.base import WheelRailModel
 from .feature import Feature
@@ -33,7 +32,7 @@ from .moving_forces import LoadInfo, MovingForces
 from .outputs import outputs_of
 from .contact_element import ContactElement
 from .rail_contacts import ContactInfo, ElementContact, Irregularity, RailContacts
-from .train_element import ElementBuilder, TrainElement, TrainElementStep
+from .train_element import TrainElement, TrainElementStep
 from .solver_settings import SolverSettings
 from .track_geometry import TrackGeometry
 from .track_support import RigidSupport, TrackSupport
@@ -51,7 +50,6 @@ class Model:
     bridge: BridgeBody | None
     ground: int
     trains: list[Train]
-    laws: CompiledLaws
     support: TrackSupport
     rail_contacts: RailContacts
     moving_forces: MovingForces
@@ -66,7 +64,6 @@ class Model:
     derailment_lift: float = SolverSettings().derailment_lift     # m: set by the simulation's settings
     step_hook: Callable[[float], None] | None = None
     step_error: BaseException | None = None
-    _guidance: dict[int, object] = field(default_factory=dict)
     train: TrainElement | None = None               # all train bodies and suspensions
     element: ContactElement | None = None           # all wheel–rail contact points
     track_node: int | None = None                   # the moving track body's node (earthquakes)
@@ -97,13 +94,6 @@ class Model:
         if track not in self.tracks:
             self.tracks[track] = TrackGeometry.of(self.basis, track)
         return self.tracks[track]
-
-    def guidance(self, train: Train):
-        """The compiled longitudinal guidance s(t) of ``train`` (one per train)."""
-        key = id(train)
-        if key not in self._guidance:
-            self._guidance[key] = self.laws.guidance(train.profile, train.direction)
-        return self._guidance[key]
 
     def body_pose(self, body: BodyInfo, configuration=exu.ConfigurationType.Current) -> tuple[np.ndarray, np.ndarray]:
         """Position of ``body``'s centre of gravity [m] (its train's travel included) and its
@@ -172,16 +162,15 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
     elif bridge is not None and ground_motion is not None:
         from bridges.seismic import drive_frame
         drive_frame(mbs, bridge, ground_motion)
-    laws = CompiledLaws(mbs)
     support = RigidSupport(mbs, bridge, basis, ground)
-    model = Model(sc, mbs, basis, bridge, ground, trains, laws, support,
+    model = Model(sc, mbs, basis, bridge, ground, trains, support,
                   RailContacts(mbs, trains, support, irregularity), MovingForces(mbs, trains, support, bridge),
                   None, [], irregularity=irregularity, ground_motion=ground_motion,   # type: ignore[arg-type]
                   track_node=track_node)
     model.wheel_rail = cls(model)
     guided = model.wheel_rail if cls.name == "guidance" else model_class("guidance")(model)
     model.models = [model.wheel_rail] + ([guided] if guided is not model.wheel_rail else [])
-    builder = ElementBuilder(spin=spin)
+    builder = CarBuilder(spin=spin)
     pending = []
     for ti, train in enumerate(trains):
         cars = _build_train(builder, model, train, tread)
@@ -244,7 +233,7 @@ class _Point:
     local: tuple[float, float, float]
 
 
-def _setup_contacts(builder: ElementBuilder, model: Model, wr: WheelRailModel, car: CarModel, train: Train,
+def _setup_contacts(builder: CarBuilder, model: Model, wr: WheelRailModel, car: CarModel, train: Train,
                     ti: int, ci: int) -> tuple:
     """The set-up of ``car``'s contact points by its wheel–rail model ``wr``; each contact with
     its own longitudinal guidance gets it now (a spring to its reference position in the track
@@ -310,7 +299,6 @@ def static_equilibrium(model: Model, settings: exu.SimulationSettings | None = N
     ss.staticSolver.newton.relativeTolerance = 1e-10
     ss.staticSolver.verboseMode = 0
     model.static = True
-    model.laws.clock.SetValue(0.0)
     if model.ground_motion is not None:
         model.ground_motion.enabled = False       # the static solution stands on ground at rest
     v0 = mbs.systemData.GetODE2Coordinates_t(configuration=exu.ConfigurationType.Initial)
@@ -339,7 +327,6 @@ def static_equilibrium(model: Model, settings: exu.SimulationSettings | None = N
     model.train.linearise()
     _store_initial(mbs, q, np.array(v0))
     mbs.Assemble()
-    model.laws.clock.SetValue(1.0)
     model.element.P_scal[0] = 1.0           # the profile law's clock: the run's
     if model.ground_motion is not None:
         model.ground_motion.enabled = True

@@ -1,26 +1,25 @@
-"""The Exudyn primitives every vehicle kind builds its car from: rigid bodies and point masses,
-markers, spring–dampers, planar restraints, spin locks, series (Maxwell) dampers, roll springs,
-bump stops and couplers.
+"""The primitives every vehicle kind builds its car from: rigid bodies and point masses, body
+points, spring–dampers, planar restraints, spin locks, series (Maxwell) dampers, roll springs,
+bump stops and couplers — recorded into an :class:`ElementLayout`, from which the train element
+(``trainmbs.train_element``) makes one compiled Exudyn element for all bodies of a run.
 
 :meth:`CarBuilder.build_car` adds one car of any registered kind (``trainmbs.vehicle_kinds``) and
 returns its :class:`~trainmbs.vehicle_kinds.CarModel`. Coordinates: x along the track, y left, z
 up; heights are measured from the rail top. A car runs in ``direction`` +1 (towards +x) or −1
-(mirrored about its centre, running towards −x).
+(mirrored about its centre, running towards −x). Body numbers of its
+:class:`~trainmbs.vehicle_kinds.BodyInfo` are indices into the layout; points (the "markers" the
+kinds pass around) are indices of its point list.
 """
 from __future__ import annotations
 
-import exudyn as exu
-import exudyn.itemInterface as eii
+from dataclasses import dataclass, field
+
 import numpy as np
-from exudyn.advancedUtilities import CreateSymbolicUserFunction
-from exudyn.rigidBodyUtilities import RigidBodyInertia
 
 from .contact_law import ContactLaw
 from .vehicle_kinds import GRAVITY, BodyInfo, CarModel, Placement, Role, kind_of
 from .vehicle_kinds.bogie_car import Car3D
 from .vehicle_types import VehicleType, hertz_constant
-
-esym = exu.symbolic
 
 #: coupler between car bodies: longitudinal stiffness [N/m] and damping [N·s/m]; pin-jointed coupler
 #: bars carry no vertical or lateral force between the car ends (small-angle approximation)
@@ -30,17 +29,47 @@ COUPLER_C = (1e5, 0.0, 0.0)
 MAXWELL_NODE_MASS = 1.0
 
 
-def _bump_uf(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
-    """Lateral bump stop: k·(|d| − gap)·sign(d) beyond the clearance gap = stiffness[0] (compiled)."""
-    d = displacement[1]
-    gap = stiffness[0]
-    k = stiffness[1]
-    fy = esym.IfThenElse(d > gap, k * (d - gap), esym.IfThenElse(d < -gap, k * (d + gap), esym.Real(0.0)))
-    return [esym.Real(0.0) * d, fy, esym.Real(0.0) * d]
+#: coordinate slots of a body: u_x, u_y, u_z, φ, θ, ψ
+SLOTS = 6
+PLANAR_SLOTS = (1, 3, 5)        # y, roll, yaw: restrained in vertical-plane cars
+SPIN_SLOT = 4                   # pitch of a wheelset: held with kinematic spin
+#: N·m/rad: the pitch hold of spinning wheelsets in static solutions (nothing else holds it)
+SPIN_HOLD = 1e9
+
+
+@dataclass
+class ElementLayout:
+    """Bodies, points and force elements of the train element, as recorded by the builder (lists;
+    :meth:`arrays` makes the kernel's arrays)."""
+
+    mass: list[tuple[float, float, float, float]] = field(default_factory=list)   # m [kg], Ixx, Iyy, Izz [kg·m²]
+    ref: list[tuple[float, float, float]] = field(default_factory=list)          # reference CoG [m]
+    free: list[list[bool]] = field(default_factory=list)                         # per body: the 6 slots
+    gravity: list[bool] = field(default_factory=list)
+    wheelset: list[bool] = field(default_factory=list)                           # per body
+    spin: list[float] = field(default_factory=list)         # per body: spin rate per speed [rad/m]
+    point_body: list[int] = field(default_factory=list)                          # −1: track frame point
+    point_r: list[tuple[float, float, float]] = field(default_factory=list)
+    cartesian: list[tuple] = field(default_factory=list)        # (p0, p1, k3, c3, offset3, bump)
+    lines: list[tuple] = field(default_factory=list)            # (p0, p1, L0, k, c)
+    rolls: list[tuple] = field(default_factory=list)            # (b0, b1, k)
+
+    def add_body(self, mass, inertia, ref, rotations: bool, gravity: bool = True, wheelset: bool = False) -> int:
+        self.mass.append((float(mass), *map(float, inertia)))
+        self.wheelset.append(wheelset)
+        self.ref.append(tuple(map(float, ref)))
+        self.free.append([True, True, True] + [rotations] * 3)
+        self.gravity.append(gravity)
+        return len(self.mass) - 1
+
+    def add_point(self, body: int, r) -> int:
+        self.point_body.append(int(body))
+        self.point_r.append(tuple(map(float, r)))
+        return len(self.point_body) - 1
 
 
 class CarBuilder:
-    """Adds cars to one Exudyn system (holds the system's shared compiled functions).
+    """Records cars into an :class:`ElementLayout` (``layout``).
 
     Wheelset spin: "kinematic" (default) keeps each wheelset's rotation about its axle locked, so
     rolling enters only through the contact kinematics (ω = v/R) and gyroscopic moments are
@@ -51,12 +80,10 @@ class CarBuilder:
     markers sit at the axle centre in both cases (exudyn notes §5, pitfall 1).
     """
 
-    def __init__(self, mbs: exu.MainSystem, ground: int, gravity: float = GRAVITY, spin: str = "kinematic") -> None:
-        self.mbs = mbs
-        self.ground = ground
+    def __init__(self, gravity: float = GRAVITY, spin: str = "kinematic") -> None:
         self.spin = spin
         self.g = [0.0, 0.0, -gravity]
-        self._bump = None
+        self.layout = ElementLayout()
 
     # --- cars ----------------------------------------------------------------------------------
     def build_car(self, name: str, v: VehicleType, p: Placement) -> CarModel:
@@ -87,91 +114,62 @@ class CarBuilder:
         return ContactLaw("hertz", g ** -1.5, 0.0, v.wheel_radius)
 
     def rigid(self, car: CarModel, name: str, role: Role, b, pos, vel, omega, kind: str = "box") -> BodyInfo:
-        """A rigid body of mass and inertias ``b`` (:class:`trainmbs.vehicle_types.Body`) at ``pos`` [m]."""
-        inertia = RigidBodyInertia(mass=b.mass, inertiaTensor=np.diag([b.Ixx, b.Iyy, b.Izz]))
-        d = self.mbs.CreateRigidBody(name=f"{car.name}.{name}", inertia=inertia, referencePosition=list(map(float, pos)),
-                                     initialVelocity=list(map(float, vel)), initialAngularVelocity=list(map(float, omega)),
-                                     gravity=self.g, returnDict=True, show=False)
-        info = BodyInfo(f"{car.name}/{name}", int(d["nodeNumber"]), int(d["bodyNumber"]), role, kind, tuple(b.size),
-                        True, tuple(map(float, pos)), tuple(map(float, vel)))
+        k = self.layout.add_body(b.mass, (b.Ixx, b.Iyy, b.Izz), pos, True, wheelset=role is Role.WHEELSET)
+        speed = float(np.linalg.norm(vel))
+        # a spinning wheelset (dynamic spin): its spin rate per unit of its train's speed [rad/m]
+        self.layout.spin.append(float(omega[1]) / speed if speed > 0 and omega[1] else 0.0)
+        info = BodyInfo(f"{car.name}/{name}", -1, k, role, kind, tuple(b.size), True, tuple(map(float, pos)),
+                        tuple(map(float, vel)))
         car.bodies.append(info)
         return info
 
     def point_mass(self, car: CarModel, name: str, role: Role, mass: float, pos, vel, size=(1.0, 1.0, 1.0)) -> BodyInfo:
-        """A point mass [kg] at ``pos`` [m] under gravity."""
-        n = self.mbs.AddNode(eii.NodePoint(referenceCoordinates=list(map(float, pos)), initialVelocities=list(map(float, vel))))
-        o = self.mbs.AddObject(eii.MassPoint(mass=mass, nodeNumber=n, visualization=eii.VMassPoint(show=False)))
-        m = self.mbs.AddMarker(eii.MarkerNodePosition(nodeNumber=n))
-        self.mbs.AddLoad(eii.LoadForceVector(markerNumber=m, loadVector=[0.0, 0.0, mass * self.g[2]]))
-        info = BodyInfo(f"{car.name}/{name}", int(n), int(o), role, "box", tuple(size), False,
-                        tuple(map(float, pos)), tuple(map(float, vel)))
+        k = self.layout.add_body(mass, (0.0, 0.0, 0.0), pos, False, wheelset=role is Role.WHEELSET)
+        self.layout.spin.append(0.0)
+        info = BodyInfo(f"{car.name}/{name}", -1, k, role, "box", tuple(size), False, tuple(map(float, pos)),
+                        tuple(map(float, vel)))
         car.bodies.append(info)
         return info
 
     def marker(self, body: BodyInfo, local) -> int:
-        """A position marker on ``body`` at ``local`` [m] (point masses: the node)."""
-        if body.rigid:
-            return self.mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=body.body, localPosition=list(map(float, local))))
-        return self.mbs.AddMarker(eii.MarkerNodePosition(nodeNumber=body.node))
+        return self.layout.add_point(body.body, local if body.rigid else (0.0, 0.0, 0.0))
+
+    def frame_point(self, position) -> int:
+        """A point of the track frame at ``position`` [m] (moves with the train and the track body)."""
+        return self.layout.add_point(-1, position)
 
     def spring(self, m0: int, m1: int, k, c) -> int:
-        """A Cartesian spring–damper, stiffness ``k`` [N/m] and damping ``c`` [N·s/m] per axis."""
-        return self.mbs.AddObject(eii.ObjectConnectorCartesianSpringDamper(
-            markerNumbers=[m0, m1], stiffness=list(map(float, k)), damping=list(map(float, c)),
-            visualization=eii.VCartesianSpringDamper(show=False)))
+        self.layout.cartesian.append((m0, m1, tuple(map(float, k)), tuple(map(float, c)), (0.0, 0.0, 0.0), False))
+        return len(self.layout.cartesian) - 1
 
     def planar(self, body: BodyInfo) -> None:
-        """Restrain y, roll and yaw of a body (vertical-plane models)."""
-        mg = self.mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=self.ground, localPosition=[0.0, 0.0, 0.0]))
-        mb = self.mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=body.body, localPosition=[0.0, 0.0, 0.0]))
-        self.mbs.AddObject(eii.ObjectJointGeneric(markerNumbers=[mg, mb], constrainedAxes=[0, 1, 0, 1, 0, 1],
-                                                  visualization=eii.VObjectJointGeneric(show=False)))
+        for s in PLANAR_SLOTS:
+            self.layout.free[body.body][s] = False
 
     def spin_lock(self, car: CarModel, wheelset: BodyInfo) -> None:
-        """A joint that holds the wheelset spin: during the static solution always, during the run
-        only with kinematic spin (dynamic spin releases it after the static solution)."""
-        mg = self.mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=self.ground, localPosition=[0.0, 0.0, 0.0]))
-        mb = self.mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=wheelset.body, localPosition=[0.0, 0.0, 0.0]))
-        joint = self.mbs.AddObject(eii.ObjectJointGeneric(
-            markerNumbers=[mg, mb], constrainedAxes=[0, 0, 0, 0, 1, 0], visualization=eii.VObjectJointGeneric(show=False)))
-        if self.spin == "dynamic":
-            car.spin_locks.append(joint)
+        """Kinematic spin: the wheelset's pitch is restrained; dynamic spin: it is free (the
+        deviation from rolling at Ω = v/R), held only in static solutions."""
+        if self.spin == "kinematic":
+            self.layout.free[wheelset.body][SPIN_SLOT] = False
 
     def series_damper(self, b0: BodyInfo, p0, b1: BodyInfo, p1, length: float, damping: float,
                       series_stiffness: float) -> None:
-        """A damper [N·s/m] along the line from ``p0`` on ``b0`` to ``p1`` on ``b1`` (local [m]), in
-        series with a spring [N/m] when ``series_stiffness`` > 0 (Maxwell element through a 1 kg
-        node); ``length`` [m] is the points' distance in the undisturbed car."""
         m0, m1 = self.marker(b0, p0), self.marker(b1, p1)
         if series_stiffness > 0:
             pos = np.array(b0.position) + np.array(p0, float)
-            n = self.mbs.AddNode(eii.NodePoint(referenceCoordinates=list(map(float, pos)),
-                                               initialVelocities=list(b0.velocity)))
-            self.mbs.AddObject(eii.MassPoint(mass=MAXWELL_NODE_MASS, nodeNumber=n, visualization=eii.VMassPoint(show=False)))
-            mn = self.mbs.AddMarker(eii.MarkerNodePosition(nodeNumber=n))
+            node = self.layout.add_body(MAXWELL_NODE_MASS, (0.0, 0.0, 0.0), pos, False, gravity=False)
+            self.layout.spin.append(0.0)
+            mn = self.layout.add_point(node, (0.0, 0.0, 0.0))
             k = series_stiffness
             self.spring(m0, mn, (k, k, k), (0, 0, 0))
             m0 = mn
-        self.mbs.AddObject(eii.ObjectConnectorSpringDamper(markerNumbers=[m0, m1], referenceLength=length,
-                                                           stiffness=0.0, damping=damping,
-                                                           visualization=eii.VSpringDamper(show=False)))
+        self.layout.lines.append((m0, m1, float(length), 0.0, float(damping)))
 
     def roll_spring(self, b0: BodyInfo, p0, b1: BodyInfo, p1, k_roll: float) -> None:
-        """A torsion spring about x [N·m/rad] between ``p0`` on ``b0`` and ``p1`` on ``b1`` (anti-roll bar)."""
-        m0 = self.mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=b0.body, localPosition=list(map(float, p0))))
-        m1 = self.mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=b1.body, localPosition=list(map(float, p1))))
-        k = np.zeros((6, 6))
-        k[3, 3] = k_roll
-        self.mbs.AddObject(eii.ObjectConnectorRigidBodySpringDamper(
-            markerNumbers=[m0, m1], stiffness=k, damping=np.zeros((6, 6)),
-            visualization=eii.VRigidBodySpringDamper(show=False)))
+        self.layout.rolls.append((b0.body, b1.body, float(k_roll)))
 
     def bump_stop(self, b0: BodyInfo, p0, b1: BodyInfo, p1, clearance: float, stiffness: float) -> None:
-        """A lateral stop [N/m] beyond ``clearance`` [m] between ``p0`` on ``b0`` and ``p1`` on ``b1``."""
-        if self._bump is None:
-            self._bump = CreateSymbolicUserFunction(self.mbs, _bump_uf, "springForceUserFunction",
-                                                    itemTypeName="ObjectConnectorCartesianSpringDamper")
-        self.mbs.AddObject(eii.ObjectConnectorCartesianSpringDamper(
-            markerNumbers=[self.marker(b0, p0), self.marker(b1, p1)],
-            stiffness=[clearance, stiffness, 0.0], damping=[0.0, 0.0, 0.0],
-            springForceUserFunction=self._bump, visualization=eii.VCartesianSpringDamper(show=False)))
+        self.layout.cartesian.append((self.marker(b0, p0), self.marker(b1, p1), (float(clearance), float(stiffness), 0.0),
+                                      (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), True))
+
+

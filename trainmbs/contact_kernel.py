@@ -2,7 +2,7 @@
 point of a run in one call per residual — the normal law (Hertz with separation, or a linear
 spring unit), the lateral guidance and the coupling to the deck's modes or to the approach track.
 
-Conventions are those of the Exudyn connector each contact used to be (``trainmbs.contact``):
+Conventions are those of an Exudyn Cartesian spring–damper connector between rail and wheel:
 d = p_wheel − p_rail − offset, f = (0, k_y·d_y + c_y·(v_y − conv_y), f_z) with the Hertz
 f_z = −C_H·δ^{3/2} + c_z·(v_z − conv_z) for δ = −d_z > 0 (else 0) or the linear
 f_z = k_z·d_z + c_z·(v_z − conv_z); +f acts on the rail point, −f on the wheel point. The rail
@@ -281,7 +281,7 @@ def place_contacts(s, sdot, line, seg, x0, x1, first, deck, anchor, rest, radius
 def creep_forces(q, qt, dof, R, G, X, V, W, body, anchor, off, speed, params, t0, f, force, ydisp, jac, want_jac,
                  fac, fac_t, rows, cols, vals, n):
     """The linear creep element of every wheelset (``trainmbs.creep_kernel.wheelset_creep``,
-    the law of ``trainmbs.lateral.add_wheelset_creep``): relative to its track line at ``anchor``
+    the law of ``trainmbs.lateral``): relative to its track line at ``anchor``
     (moved with the track body), the wheelset's displacement, Tait–Bryan angles, velocity and
     angular velocity; the law's 6-vector acts negated on the wheelset (force and moment, the
     moment through Gᵀ on the angles); ``force`` (n × 6) and ``ydisp`` (n, the lateral

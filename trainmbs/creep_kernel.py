@@ -1,6 +1,6 @@
 """The linear creep element of one wheelset as a numba kernel, with its analytic Jacobian.
 
-Mirrors operation by operation the compiled user function of :func:`trainmbs.lateral.add_wheelset_creep`
+Mirrors operation by operation the law of ``trainmbs.lateral`` in its former compiled-expression form (``add_wheelset_creep``, kept in tests/reference_laws.py as the kernel's reference)
 (Kalker linear creep, Shen–Hedrick–Elkins saturation, gravitational stiffness W·λ/b, flange stop;
 Garg & Dukkipati ch. 4), so that one compiled element can evaluate every wheelset's contact law in
 one call per residual instead of one Exudyn connector per wheelset (issue 14).

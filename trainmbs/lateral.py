@@ -1,7 +1,7 @@
-"""Lateral wheelset–track dynamics with linear creep (Kalker) and a flange stop, compiled.
+"""Lateral wheelset–track dynamics with linear creep (Kalker) and a flange stop: the parameters.
 
-One element per wheelset (an Exudyn rigid-body connector with a symbolic user function) between the
-wheelset centre and the track frame at axle height. With the wheelset's lateral displacement y and
+One element per wheelset between the wheelset centre and the track frame at axle height,
+evaluated in the contact element by ``trainmbs.creep_kernel``. With the wheelset's lateral displacement y and
 yaw ψ relative to the track, their rates, forward speed V(t), equivalent conicity λ, nominal rolling
 radius r0, contact half spacing b, wheel load W and the creep coefficients f11, f22 of one wheel
 (Kalker, from the Hertz ellipse; ``trainmbs.creep``), the forces on the wheelset are (Wickens;
@@ -22,14 +22,6 @@ The nonlinear profile contact (per wheel, in its own contact plane, with the dec
 from __future__ import annotations
 
 from dataclasses import dataclass
-
-import exudyn as exu
-import exudyn.itemInterface as eii
-from exudyn.advancedUtilities import CreateSymbolicUserFunction
-
-from .symbolic_ops import symbolic_travel
-
-esym = exu.symbolic
 
 
 @dataclass(frozen=True)
@@ -54,43 +46,6 @@ class CreepParameters:
     def gravitational_stiffness(self) -> float:
         """Lateral gravitational stiffness of the wheelset 2·W·λ/b·½ = W·λ/b [N/m] (two wheels)."""
         return self.wheel_load * 2 * self.conicity / (2 * self.b)
-
-
-def add_wheelset_creep(mbs: exu.MainSystem, wheelset_body: int, ground: int, y_track: float, z_axle: float,
-                       params: CreepParameters, profile, direction: int, clock=None) -> tuple[int, object]:
-    """Add the lateral creep element of one wheelset; returns the connector number and its compiled
-    function (keep it alive as long as the system). ``profile`` is the train's SpeedProfile (V
-    enters compiled, as in the guidance)."""
-    p = params
-    kg = p.gravitational_stiffness()
-    gap, kf = p.flange_clearance, p.flange_stiffness
-    one = clock if clock is not None else esym.Real(1.0)
-
-    def uf(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness, damping,
-           rotJ0, rotJ1, offset):
-        _, speed = symbolic_travel(profile, t * one)
-        v = esym.max(esym.abs(speed), esym.Real(0.1))
-        # offset[1]: lateral rail position (alignment) at the wheelset, offset[3]: its rate ṡ·y_r′
-        y, psi = displacement[1] - offset[1], rotation[2]
-        yd, psid = velocity[1] - offset[3], angularVelocity[2]
-        flange = esym.IfThenElse(y > gap, kf * (y - gap), esym.IfThenElse(y < -gap, kf * (y + gap), esym.Real(0.0)))
-        fc = -2.0 * p.f22 * (yd / v - direction * psi)                       # lateral creep, both wheels
-        mc = -2.0 * p.f11 * p.b * (p.b * psid / v + direction * p.conicity * y / p.r0)
-        beta = esym.sqrt((0.5 * fc) ** 2 + (mc / (2.0 * p.b)) ** 2 + esym.Real(1e-12)) / (p.friction * p.wheel_load)
-        eps = esym.IfThenElse(beta <= 3.0, 1.0 - beta / 3.0 + beta * beta / 27.0, 1.0 / beta)
-        zero = esym.Real(0.0) * y
-        # the connector applies −(returned vector) to the wheelset (spring convention); the terms in
-        # y and ψ also hold the wheelset in the static solution (velocities are zero there)
-        return [zero, -(eps * fc - kg * y - flange), zero, zero, zero, -eps * mc]
-
-    fn = CreateSymbolicUserFunction(mbs, uf, "springForceTorqueUserFunction",
-                                    itemTypeName="ObjectConnectorRigidBodySpringDamper")
-    m0 = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=ground, localPosition=[0.0, y_track, z_axle]))
-    m1 = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=wheelset_body, localPosition=[0.0, 0.0, 0.0]))
-    obj = mbs.AddObject(eii.ObjectConnectorRigidBodySpringDamper(
-        markerNumbers=[m0, m1], springForceTorqueUserFunction=fn,
-        visualization=eii.VRigidBodySpringDamper(show=False)))
-    return obj, fn
 
 
 def creep_parameters_from_profiles(wheel_load: float, amplitude: float = 3e-3, shear_modulus: float = 8.0e10,

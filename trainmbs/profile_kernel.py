@@ -1,7 +1,7 @@
 """One wheel's profile contact law as a numba kernel, with its exact Jacobians.
 
-Mirrors the compiled law of :class:`trainmbs.wheel_contact.ProfileWheelLaw` (its ``uf`` and
-``contact_point``) operation by operation and in the same order, so the values agree with it to
+Mirrors the law of ``trainmbs.wheel_contact`` in its former compiled-expression form
+(``ProfileWheelLaw``, its ``uf`` and ``contact_point``, kept in tests/reference_laws.py as the reference) operation by operation and in the same order, so the values agree with it to
 round-off: all contact branches, the gate, the cubic's curvature held to [0, Δ], the ramped contact
 damping, the creepages with the spin term and the Shen–Hedrick–Elkins / friction-circle scale.
 Why: one compiled element evaluating every wheel in one call per residual (issue 14) instead of a
@@ -19,13 +19,10 @@ switch of the saturation's min/max) the derivative is the one of the side the va
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numba
-import numpy as np
 
-from .wheel_contact import EXPLICIT, LAW_COEFFICIENTS, ProfileWheelLaw
+from .wheel_contact import EXPLICIT, LAW_COEFFICIENTS
 
 # the kernel's columns (numba caches compiled constants: a change of the law's tuples must not go unnoticed)
 _COEF = ("h0", "h1", "h2", "h3", "p0", "p1", "k11", "k22")
@@ -148,47 +145,3 @@ def wheel_laws(d, v, coef, state, shared, conv, yk, clock, sigma, mu, cz, step, 
     for i in range(d.shape[0]):
         _law(i, d, v, coef, state, shared, conv, yk[i], clock[i], sigma[i], mu[i], cz[i], step[i], f, jd, jv,
              jacobian)
-
-
-@dataclass(frozen=True)
-class WheelLawInputs:
-    """The kernel's inputs of n wheels but d and v, in :func:`wheel_laws`' order: segment
-    coefficients (n, nb, 8), explicit state (n, nb, 6), shared ψ [rad], ρ̄ [-], V·sgn [m/s], 1/|V|
-    [s/m] (n, 4), convective rail rates [m/s] (n, 2), y_k [m], clock [-], σ [-], μ [-], cz [N·s/m],
-    table step Δ [m] (n,)."""
-
-    coef: np.ndarray
-    state: np.ndarray
-    shared: np.ndarray
-    conv: np.ndarray
-    yk: np.ndarray
-    clock: np.ndarray
-    sigma: np.ndarray
-    friction: np.ndarray
-    damping: np.ndarray
-    step: np.ndarray
-
-    def arrays(self) -> tuple[np.ndarray, ...]:
-        """The arrays in :func:`wheel_laws`' argument order (after d, v)."""
-        return (self.coef, self.state, self.shared, self.conv, self.yk, self.clock, self.sigma,
-                self.friction, self.damping, self.step)
-
-
-def law_inputs(laws: Sequence[ProfileWheelLaw]) -> WheelLawInputs:
-    """The current values of the named symbolic variables of ``laws`` and their constants, as
-    set by :class:`trainmbs.wheel_contact.ProfileContacts` (a clock of None is 1)."""
-    coef = np.array([[[br[k].Evaluate() for k in LAW_COEFFICIENTS] for br in law.coef] for law in laws], float)
-    state = np.array([[[br[k].Evaluate() for k in EXPLICIT] for br in law.state] for law in laws], float)
-    shared = np.array([[law.shared[k].Evaluate() for k in ("psi", "rho_mean", "vs", "inv_v")] for law in laws], float)
-    conv = np.array([[law.conv_y.Evaluate(), law.conv_z.Evaluate()] for law in laws], float)
-
-    def per_wheel(get) -> np.ndarray:
-        return np.array([get(law) for law in laws], float)
-
-    return WheelLawInputs(coef=coef, state=state, shared=shared, conv=conv,
-                          yk=per_wheel(lambda w: w.yk.Evaluate()),
-                          clock=per_wheel(lambda w: 1.0 if w.clock is None else w.clock.Evaluate()),
-                          sigma=per_wheel(lambda w: w.sigma),
-                          friction=per_wheel(lambda w: w.settings.friction),
-                          damping=per_wheel(lambda w: w.settings.damping),
-                          step=per_wheel(lambda w: w.table.y[1] - w.table.y[0]))

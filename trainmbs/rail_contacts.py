@@ -13,7 +13,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable
 
 import exudyn as exu
-import exudyn.itemInterface as eii
 import numpy as np
 
 from . import contact_kernel as ck
@@ -53,11 +52,11 @@ class ElementContact:
 
 @dataclass
 class ContactInfo:
-    """A contact of a train: its :class:`RailContact`, the car point, the train and car index, the
+    """A contact of a train: its :class:`ElementContact`, the car point, the train and car index, the
     contact's position s along its track at t = 0 [m], its track geometry and the wheel–rail model
     that owns it."""
 
-    contact: RailContact
+    contact: ElementContact
     point: ContactPoint
     train: int
     car: int

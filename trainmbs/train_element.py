@@ -8,13 +8,11 @@ per residual, with a sparse analytic Jacobian. Bodies move in a frame that follo
 the train (Yang–Yau–Wu ch. 10: small motions about the travelling reference), so the coordinates
 are perturbations: the reference pose translates with the train, the coordinates stay small.
 
-:class:`ElementBuilder` is the car builder's back end for this element: the vehicle kinds build
-their cars through the same primitives (``trainmbs.car_builder``), which here record bodies,
-points and elements instead of adding Exudyn items.
+The vehicle kinds build their cars through the car builder's primitives (``trainmbs.car_builder``),
+which record bodies, points and elements into the :class:`~trainmbs.car_builder.ElementLayout`
+this element is made from.
 """
 from __future__ import annotations
-
-from dataclasses import dataclass, field
 
 import exudyn as exu
 import exudyn.itemInterface as eii
@@ -22,119 +20,10 @@ import numpy as np
 from scipy import sparse
 
 from . import element_kernel as ek
-from .car_builder import MAXWELL_NODE_MASS, CarBuilder
+from .car_builder import SLOTS, SPIN_HOLD, SPIN_SLOT, ElementLayout
 from .feature import Feature
 from .system_state import SystemState
-from .vehicle_kinds import GRAVITY, BodyInfo, CarModel, Role
-
-#: coordinate slots of a body: u_x, u_y, u_z, φ, θ, ψ
-SLOTS = 6
-PLANAR_SLOTS = (1, 3, 5)        # y, roll, yaw: restrained in vertical-plane cars
-SPIN_SLOT = 4                   # pitch of a wheelset: held with kinematic spin
-SPIN_HOLD = 1e9                 # N·m/rad: the pitch hold of spinning wheelsets in static solutions
-
-
-@dataclass
-class ElementLayout:
-    """Bodies, points and force elements of the train element, as recorded by the builder (lists;
-    :meth:`arrays` makes the kernel's arrays)."""
-
-    mass: list[tuple[float, float, float, float]] = field(default_factory=list)   # m [kg], Ixx, Iyy, Izz [kg·m²]
-    ref: list[tuple[float, float, float]] = field(default_factory=list)          # reference CoG [m]
-    free: list[list[bool]] = field(default_factory=list)                         # per body: the 6 slots
-    gravity: list[bool] = field(default_factory=list)
-    wheelset: list[bool] = field(default_factory=list)                           # per body
-    spin: list[float] = field(default_factory=list)         # per body: spin rate per speed [rad/m]
-    point_body: list[int] = field(default_factory=list)                          # −1: track frame point
-    point_r: list[tuple[float, float, float]] = field(default_factory=list)
-    cartesian: list[tuple] = field(default_factory=list)        # (p0, p1, k3, c3, offset3, bump)
-    lines: list[tuple] = field(default_factory=list)            # (p0, p1, L0, k, c)
-    rolls: list[tuple] = field(default_factory=list)            # (b0, b1, k)
-
-    def add_body(self, mass, inertia, ref, rotations: bool, gravity: bool = True, wheelset: bool = False) -> int:
-        self.mass.append((float(mass), *map(float, inertia)))
-        self.wheelset.append(wheelset)
-        self.ref.append(tuple(map(float, ref)))
-        self.free.append([True, True, True] + [rotations] * 3)
-        self.gravity.append(gravity)
-        return len(self.mass) - 1
-
-    def add_point(self, body: int, r) -> int:
-        self.point_body.append(int(body))
-        self.point_r.append(tuple(map(float, r)))
-        return len(self.point_body) - 1
-
-
-class ElementBuilder(CarBuilder):
-    """Car-builder back end that records the cars into an :class:`ElementLayout` (see the module
-    docstring); body numbers of its :class:`BodyInfo` are indices into the layout."""
-
-    def __init__(self, gravity: float = GRAVITY, spin: str = "kinematic") -> None:
-        self.mbs = None
-        self.ground = -1
-        self.spin = spin
-        self.g = [0.0, 0.0, -gravity]
-        self.layout = ElementLayout()
-
-    def rigid(self, car: CarModel, name: str, role: Role, b, pos, vel, omega, kind: str = "box") -> BodyInfo:
-        k = self.layout.add_body(b.mass, (b.Ixx, b.Iyy, b.Izz), pos, True, wheelset=role is Role.WHEELSET)
-        speed = float(np.linalg.norm(vel))
-        # a spinning wheelset (dynamic spin): its spin rate per unit of its train's speed [rad/m]
-        self.layout.spin.append(float(omega[1]) / speed if speed > 0 and omega[1] else 0.0)
-        info = BodyInfo(f"{car.name}/{name}", -1, k, role, kind, tuple(b.size), True, tuple(map(float, pos)),
-                        tuple(map(float, vel)))
-        car.bodies.append(info)
-        return info
-
-    def point_mass(self, car: CarModel, name: str, role: Role, mass: float, pos, vel, size=(1.0, 1.0, 1.0)) -> BodyInfo:
-        k = self.layout.add_body(mass, (0.0, 0.0, 0.0), pos, False, wheelset=role is Role.WHEELSET)
-        self.layout.spin.append(0.0)
-        info = BodyInfo(f"{car.name}/{name}", -1, k, role, "box", tuple(size), False, tuple(map(float, pos)),
-                        tuple(map(float, vel)))
-        car.bodies.append(info)
-        return info
-
-    def marker(self, body: BodyInfo, local) -> int:
-        return self.layout.add_point(body.body, local if body.rigid else (0.0, 0.0, 0.0))
-
-    def frame_point(self, position) -> int:
-        """A point of the track frame at ``position`` [m] (moves with the train and the track body)."""
-        return self.layout.add_point(-1, position)
-
-    def spring(self, m0: int, m1: int, k, c) -> int:
-        self.layout.cartesian.append((m0, m1, tuple(map(float, k)), tuple(map(float, c)), (0.0, 0.0, 0.0), False))
-        return len(self.layout.cartesian) - 1
-
-    def planar(self, body: BodyInfo) -> None:
-        for s in PLANAR_SLOTS:
-            self.layout.free[body.body][s] = False
-
-    def spin_lock(self, car: CarModel, wheelset: BodyInfo) -> None:
-        """Kinematic spin: the wheelset's pitch is restrained; dynamic spin: it is free (the
-        deviation from rolling at Ω = v/R), held only in static solutions."""
-        if self.spin == "kinematic":
-            self.layout.free[wheelset.body][SPIN_SLOT] = False
-
-    def series_damper(self, b0: BodyInfo, p0, b1: BodyInfo, p1, length: float, damping: float,
-                      series_stiffness: float) -> None:
-        m0, m1 = self.marker(b0, p0), self.marker(b1, p1)
-        if series_stiffness > 0:
-            pos = np.array(b0.position) + np.array(p0, float)
-            node = self.layout.add_body(MAXWELL_NODE_MASS, (0.0, 0.0, 0.0), pos, False, gravity=False)
-            self.layout.spin.append(0.0)
-            mn = self.layout.add_point(node, (0.0, 0.0, 0.0))
-            k = series_stiffness
-            self.spring(m0, mn, (k, k, k), (0, 0, 0))
-            m0 = mn
-        self.layout.lines.append((m0, m1, float(length), 0.0, float(damping)))
-
-    def roll_spring(self, b0: BodyInfo, p0, b1: BodyInfo, p1, k_roll: float) -> None:
-        self.layout.rolls.append((b0.body, b1.body, float(k_roll)))
-
-    def bump_stop(self, b0: BodyInfo, p0, b1: BodyInfo, p1, clearance: float, stiffness: float) -> None:
-        self.layout.cartesian.append((self.marker(b0, p0), self.marker(b1, p1), (float(clearance), float(stiffness), 0.0),
-                                      (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), True))
-
+from .vehicle_kinds import GRAVITY
 
 class TrainElement:
     """The Exudyn nodes and object of a recorded :class:`ElementLayout` in ``mbs``.

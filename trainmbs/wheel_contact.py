@@ -1,7 +1,8 @@
-"""Per-wheel profile contact: normal and creep forces of each wheel in its own contact plane, compiled.
+"""Per-wheel profile contact: normal and creep forces of each wheel in its own contact plane.
 
-Every wheel's contact connector (wheel centre ↔ the moving rail point on the deck or the approach
-track, ``trainmbs.contact.RailContact``) carries the whole wheel–rail force, so its reaction reaches
+The law is evaluated for all wheels in the contact element (``trainmbs.profile_kernel``); this
+module holds its per-step explicit state (:class:`ProfileContacts`). Every wheel's contact (wheel
+centre ↔ the moving rail point on the deck or the approach track) carries the whole wheel–rail force, so its reaction reaches
 the deck where the wheel is, and the creepages see the deck's lateral, torsional and longitudinal
 motion through the rail point's velocity. Each wheel has one contact point per branch of the
 single-wheel table (``wheel_rail.wheel_table``: tread, flange root, flank), each with the forces
@@ -32,23 +33,18 @@ varying along a branch; the slope h′ of the lateral force and the penetration 
 creepage magnitude |f·ξ|/N^{2/3} of the saturation (evaluated with the same formulas) and its spin
 term f23·φ/N^{2/3}; implicit in the step: the positions and velocities, hence the normal forces N,
 the creepages and the creep forces ε·f(N)·ξ with ε of the step's N, and the bound μN/|f·ξ| of the
-step's creepage. A compiled expression is evaluated as a tree without shared subexpressions, so the
-law is written as vector expressions (a scalar times a vector evaluates the scalar once), and only
-contact points whose gap at the step start is small enough to close within the step are evaluated
-(a gate set per step, :data:`GATE_GAP`; the others cost a comparison). The spin moment about the
-contact normal is not applied (a Cartesian connector carries forces only).
+step's creepage. Only contact points whose gap at the step start is small enough to close within
+the step are evaluated (a gate set per step, :data:`GATE_GAP`; the others cost a comparison). The
+spin moment about the contact normal is not applied (the contact carries forces only).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-import exudyn as exu
 import numpy as np
-from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
 from .wheel_rail.wheel_table import BRANCH_COEFFICIENTS, MAX_SLOPE, WheelTable
 
-esym = exu.symbolic
 
 @dataclass(frozen=True)
 class WheelContactSettings:
@@ -60,110 +56,15 @@ class WheelContactSettings:
     damping: float = 0.0
 
 
-#: the segment coefficients the compiled law reads (named variables, set when a wheel changes segment)
+#: the segment coefficients the law reads (set when a wheel changes segment)
 LAW_COEFFICIENTS = ("h0", "h1", "h2", "h3", "p0", "p1", "k11", "k22")
-#: each contact point's explicit state from the step start (named variables, set every step)
+#: each contact point's explicit state from the step start (set every step)
 EXPLICIT = ("active", "cos", "sin", "kv", "creep", "spin")
 #: a contact point is evaluated in the step while its gap at the step start is below
 #: GATE_GAP + GATE_STEPS · h · (its closing rate) [m]: it cannot close a wider gap within the step
 GATE_GAP, GATE_STEPS = 1e-4, 4.0
 _COLUMN = {k: BRANCH_COEFFICIENTS.index(k) for k in LAW_COEFFICIENTS}   # their columns in a table row
 _MAX_DELTA = float(np.arctan(MAX_SLOPE))     # the table's steepest contact angle [rad]
-
-
-class ProfileWheelLaw:
-    """The compiled contact law of one wheel (side σ = +1 left, −1 right) of a wheelset on the table
-    ``table``: one contact point per branch of the table (tread, flange root, flank: multi-point
-    contact), each with its own normal and creep force; ``user_function`` is what
-    :class:`trainmbs.contact.RailContact` takes. ``shared`` holds the wheelset's named variables
-    ψ, ρ̄ and the forward speed's V·sgn and 1/|V| (the two wheels of a wheelset share them).
-
-    The law is written as vector expressions so that each contact point's normal force, creep
-    vector and saturation are evaluated once per call (a compiled expression is a tree without
-    shared subexpressions, but a scalar times a vector is evaluated once)."""
-
-    def __init__(self, mbs: exu.MainSystem, table: WheelTable, side: int, shared: dict, direction: int,
-                 clock, settings: WheelContactSettings = WheelContactSettings()) -> None:
-        n = id(self)
-        self.table, self.sigma, self.direction = table, 1.0 if side == 0 else -1.0, direction
-        # read by trainmbs.profile_kernel.law_inputs (the law's other named variables and constants)
-        self.shared, self.clock, self.settings = shared, clock, settings
-        branches = range(table.n_branches)
-        self.yk = esym.Real(f"yk_{n}", 0.0)
-        self.coef = [{k: esym.Real(f"{k}{b}_{n}", 0.0) for k in LAW_COEFFICIENTS} for b in branches]
-        self.state = [{k: esym.Real(f"{k}{b}_{n}", 1.0 if k == "cos" else 0.0) for k in EXPLICIT} for b in branches]
-        self.conv_y, self.conv_z = esym.Real(f"wcy_{n}", 0.0), esym.Real(f"wcz_{n}", 0.0)
-        sg, mu, cz = self.sigma, settings.friction, settings.damping
-        step = float(table.y[1] - table.y[0])
-        conv_y, conv_z = self.conv_y, self.conv_z
-        one = clock if clock is not None else esym.Real(1.0)
-        psi, rho_mean, vs, inv_v = (shared[k] for k in ("psi", "rho_mean", "vs", "inv_v"))
-        zero = esym.Real(0.0)
-
-        def contact_point(b, tt, displacement, velocity):
-            """Force on the wheel (x, y, z) [N] of contact branch b (a vector expression)."""
-            v, st = self.coef[b], self.state[b]
-            active = st["active"] > 0.5
-
-            def gated(x):
-                return esym.IfThenElse(active, x, zero)
-
-            # the cubic's curvature terms only within the segment [0, Δ] (linear beyond: a Newton
-            # iterate far outside would otherwise meet the cubic of a kinked segment, e.g. where a
-            # branch leaves the rail head)
-            tc = esym.min(esym.max(tt, zero), esym.Real(step))
-            dz = v["h0"] + tt * v["h1"] + tc * tc * (v["h2"] + tc * v["h3"]) - displacement[2]
-            hp = gated(v["h1"] + tc * (2.0 * v["h2"] + 3.0 * tc * v["h3"]))
-            # contact angle and Hertz stiffness from the step start (they vary slowly along a branch;
-            # the lateral force −σ·Q·h′ takes the slope of the step): c, s = cos δ, sin δ, kv = C cos^2.5 δ
-            c, sn = st["cos"], st["sin"]
-            pen = esym.max(dz, zero)
-            fv = st["kv"] * pen ** 1.5
-            if cz > 0:
-                # damping of the penetration rate (along the contact normal: a flange contact is
-                # damped laterally too), ramped in over the first 10 µm of penetration: no force jump
-                # when a contact point touches (a jump stalls Newton at every two-point contact)
-                rate = sg * hp * (velocity[1] - conv_y) - (velocity[2] - conv_z)
-                fv = esym.max(fv + cz * esym.min(pen * 1e5, esym.Real(1.0)) * rate, zero)
-            fv = gated(fv)
-            normal = fv / c
-            # creepage vector times the Kalker coefficients per N^(2/3): (k11 ξx, k22 ξy + k23 N0^(1/3) φ)
-            # with the spin φ and N0 from the step start (st["spin"] = k23 N0^(1/3) φ·sgn)
-            xi_x = (velocity[0] - vs * (1.0 + v["p0"] + v["p1"] * tt - rho_mean)) * inv_v
-            xi_y = (velocity[1] - conv_y - vs * psi) * inv_v / c
-            w = esym.Vector([gated(v["k11"] * xi_x), gated(v["k22"] * xi_y + st["spin"])])
-            # Shen–Hedrick–Elkins: ε·N^(2/3) with β = creep0/(μ m), m = N^(1/3), creep0 = |w| from the
-            # step start: (1 − β/3 + β²/27)·m² = (m − creep0/(6μ))² + creep0²/(108μ²) below β = 3,
-            # μN/creep0 beyond (the smaller of the two); the force never exceeds μN of the step:
-            # μN/|w| when the step's creepage is larger than the step start's
-            m, creep0 = normal ** (1.0 / 3.0), st["creep"]
-            scale = one * esym.min((m - creep0 / (6.0 * mu)) ** 2.0 + creep0 * creep0 / (108.0 * mu * mu),
-                                   mu * normal / (esym.max(w.NormL2(), creep0) + esym.Real(1e-12)))
-            plane = esym.Matrix([[1.0, 0.0], [0.0, c], [0.0, sg * sn]])
-            return fv * esym.Vector([zero, -sg * hp, esym.Real(1.0)]) - scale * (plane * w)
-
-        def uf(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
-            tt = sg * displacement[1] - self.yk
-            f = [contact_point(b, tt, displacement, velocity) for b in branches]
-            # spring convention: the connector applies −(returned vector) to the wheel
-            total = f[0]
-            for fb in f[1:]:
-                total = total + fb
-            return -1.0 * total
-
-        self.user_function = (CreateSymbolicUserFunction(mbs, uf, "springForceUserFunction",
-                                                         itemTypeName="ObjectConnectorCartesianSpringDamper"),
-                              self.conv_y, self.conv_z)
-
-    def set_coefficients(self, row: np.ndarray, branches) -> None:
-        """Load segment y_k and the law's coefficients of ``branches`` from ``row`` (a row of
-        :attr:`WheelTable.coefficients`)."""
-        self.yk.SetValue(float(row[0]))
-        for b in branches:
-            values = row[1 + b * len(BRANCH_COEFFICIENTS):1 + (b + 1) * len(BRANCH_COEFFICIENTS)]
-            for k in LAW_COEFFICIENTS:
-                self.coef[b][k].SetValue(float(values[_COLUMN[k]]))
-
 
 
 class ProfileContacts:

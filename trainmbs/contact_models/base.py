@@ -12,7 +12,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, ClassVar
 
-import exudyn as exu
 import numpy as np
 
 from ..contact_law import ContactLaw
@@ -66,7 +65,7 @@ class WheelRailModel(Feature):
 
     def add_elements(self, builder, car: CarModel, train: Train) -> None:
         """Before the train element is made: the model's own linear elements of ``car`` (through
-        the element builder ``builder``, ``trainmbs.train_element.ElementBuilder``)."""
+        the car builder ``builder``, ``trainmbs.car_builder.CarBuilder``)."""
 
     def creep_elements(self) -> list[tuple[int, tuple[float, float, float], np.ndarray]]:
         """The model's linear creep elements for the contact element: (wheelset body, track-line

@@ -5,7 +5,6 @@ from __future__ import annotations
 from typing import Any
 
 import exudyn as exu
-import exudyn.itemInterface as eii
 import numpy as np
 
 from ..feature import Rows
