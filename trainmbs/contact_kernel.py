@@ -19,7 +19,7 @@ import numpy as np
 
 from .creep_kernel import wheelset_creep
 from .profile_kernel import _law as profile_law
-from .element_kernel import body_states, point_jacobian, point_state
+from .element_kernel import apply_force, body_states, point_jacobian, point_state
 
 
 @nb.njit(cache=True)
@@ -65,6 +65,27 @@ def _law(i, d, dv, k, c, conv, hertz, F):
 
 
 @nb.njit(cache=True)
+def _work():
+    """Per-call work vectors of the contact kernels (3 each)."""
+    return (np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3),
+            np.zeros(3), np.zeros(3))
+
+
+@nb.njit(cache=True)
+def _relative(i, q, qt, body, r, on, phi, pref, off, vnom, m0, nm, t0, f0, R, X, V, W, pw, vw, rr, pr, vr, zero,
+              d, dv, disp, vel):
+    """Contact i's connector displacement d and relative velocity dv (also into disp[i], vel[i]);
+    rr the wheel point's rotated arm."""
+    point_state(body[i], r[i], R, X, V, W, zero, zero, pw, vw, rr)
+    _rail_state(i, q, qt, on, phi, pref, m0, nm, t0, f0, pr, vr)
+    for j in range(3):
+        d[j] = pw[j] - pr[j] - off[i, j]
+        dv[j] = vw[j] + vnom[i, j] - vr[j]
+        disp[i, j] = d[j]
+        vel[i, j] = dv[j]
+
+
+@nb.njit(cache=True)
 def contact_forces(q, qt, dof, ref, body, r, on, phi, pref, off, conv, vnom, k, c, hertz, m0, nm, t0, f0,
                    prof, P_coef, P_state, P_shared, P_yk, P_sigma, P_scal, R, G, X, V, W, f, force, disp, vel,
                    JD, JV):
@@ -73,24 +94,11 @@ def contact_forces(q, qt, dof, ref, body, r, on, phi, pref, off, conv, vnom, k, 
     Contacts with ``prof`` set carry the profile law (``trainmbs.profile_kernel``, its arrays
     indexed by contact; P_scal = clock, μ, c_z, table step)."""
     body_states(q, qt, dof, ref, R, G, X, V, W)
-    pw = np.zeros(3)
-    vw = np.zeros(3)
-    rr = np.zeros(3)
-    pr = np.zeros(3)
-    vr = np.zeros(3)
-    zero = np.zeros(3)
-    d = np.zeros(3)
-    dv = np.zeros(3)
-    F = np.zeros(3)
+    pw, vw, rr, pr, vr, zero, d, dv, F = _work()
     for i in range(body.shape[0]):
         b = body[i]
-        point_state(b, r[i], R, X, V, W, zero, zero, pw, vw, rr)
-        _rail_state(i, q, qt, on, phi, pref, m0, nm, t0, f0, pr, vr)
-        for j in range(3):
-            d[j] = pw[j] - pr[j] - off[i, j]
-            dv[j] = vw[j] + vnom[i, j] - vr[j]
-            disp[i, j] = d[j]
-            vel[i, j] = dv[j]
+        _relative(i, q, qt, body, r, on, phi, pref, off, vnom, m0, nm, t0, f0, R, X, V, W, pw, vw, rr, pr, vr, zero,
+                  d, dv, disp, vel)
         if prof[i]:
             profile_law(i, disp, vel, P_coef, P_state, P_shared, conv, P_yk[i], P_scal[0], P_sigma[i], P_scal[1],
                         P_scal[2], P_scal[3], force, JD, JV, False)
@@ -100,18 +108,7 @@ def contact_forces(q, qt, dof, ref, body, r, on, phi, pref, off, conv, vnom, k, 
             _law(i, d, dv, k, c, conv, hertz, F)
             for j in range(3):
                 force[i, j] = F[j]
-        # −F on the wheel point
-        for j in range(3):
-            jj = dof[b, j]
-            if jj >= 0:
-                f[jj] -= F[j]
-        M0 = rr[1] * F[2] - rr[2] * F[1]
-        M1 = rr[2] * F[0] - rr[0] * F[2]
-        M2 = rr[0] * F[1] - rr[1] * F[0]
-        for j in range(3):
-            jj = dof[b, 3 + j]
-            if jj >= 0:
-                f[jj] -= G[b, 0, j] * M0 + G[b, 1, j] * M1 + G[b, 2, j] * M2
+        apply_force(b, F, rr, dof, G, f, -1.0)     # −F on the wheel point
         # +F on the rail point
         if on[i]:
             for m in range(nm):
@@ -131,15 +128,7 @@ def contact_jacobian(q, qt, dof, ref, body, r, on, phi, pref, off, conv, vnom, k
     """Jacobian triplets (from n; returns the new count) of the contacts' part of the residual
     (−generalised forces): fac·∂/∂q + fac_t·∂/∂q̇ (the law's tangent at the current state)."""
     body_states(q, qt, dof, ref, R, G, X, V, W)
-    pw = np.zeros(3)
-    vw = np.zeros(3)
-    rr = np.zeros(3)
-    pr = np.zeros(3)
-    vr = np.zeros(3)
-    zero = np.zeros(3)
-    d = np.zeros(3)
-    dv = np.zeros(3)
-    F = np.zeros(3)
+    pw, vw, rr, pr, vr, zero, d, dv, F = _work()
     Bw = np.zeros((3, 6))
     nr = nm + 3
     Br = np.zeros((3, nr))
@@ -148,13 +137,8 @@ def contact_jacobian(q, qt, dof, ref, body, r, on, phi, pref, off, conv, vnom, k
     K = np.zeros((3, 3))
     for i in range(body.shape[0]):
         b = body[i]
-        point_state(b, r[i], R, X, V, W, zero, zero, pw, vw, rr)
-        _rail_state(i, q, qt, on, phi, pref, m0, nm, t0, f0, pr, vr)
-        for j in range(3):
-            d[j] = pw[j] - pr[j] - off[i, j]
-            dv[j] = vw[j] + vnom[i, j] - vr[j]
-            disp[i, j] = d[j]
-            vel[i, j] = dv[j]
+        _relative(i, q, qt, body, r, on, phi, pref, off, vnom, m0, nm, t0, f0, R, X, V, W, pw, vw, rr, pr, vr, zero,
+                  d, dv, disp, vel)
         K[:, :] = 0.0
         if prof[i]:
             profile_law(i, disp, vel, P_coef, P_state, P_shared, conv, P_yk[i], P_scal[0], P_sigma[i], P_scal[1],
@@ -278,6 +262,15 @@ def place_contacts(s, sdot, line, seg, x0, x1, first, deck, anchor, rest, radius
 
 
 @nb.njit(cache=True)
+def _lhs_row(x, m, G, b):
+    """Weight of the law's component m in the residual row of slot x of body b: the force
+    components in the translations, Gᵀ·moment in the angles."""
+    if x < 3:
+        return 1.0 if m == x else 0.0
+    return G[b, m - 3, x - 3] if m >= 3 else 0.0
+
+
+@nb.njit(cache=True)
 def creep_forces(q, qt, dof, R, G, X, V, W, body, anchor, off, speed, params, t0, f, force, ydisp, jac, want_jac,
                  fac, fac_t, rows, cols, vals, n):
     """The linear creep element of every wheelset (``trainmbs.creep_kernel.wheelset_creep``,
@@ -326,11 +319,7 @@ def creep_forces(q, qt, dof, R, G, X, V, W, body, anchor, off, speed, params, t0
                     continue
                 v = 0.0
                 for m in range(6):
-                    gm = 0.0
-                    if x < 3:
-                        gm = 1.0 if m == x else 0.0
-                    elif m >= 3:
-                        gm = G[b, m - 3, x - 3]
+                    gm = _lhs_row(x, m, G, b)
                     if gm == 0.0:
                         continue
                     if y < 3:
@@ -349,12 +338,7 @@ def creep_forces(q, qt, dof, R, G, X, V, W, body, anchor, off, speed, params, t0
                 for y in range(3):
                     v = 0.0
                     for m in range(6):
-                        gm = 0.0
-                        if x < 3:
-                            gm = 1.0 if m == x else 0.0
-                        elif m >= 3:
-                            gm = G[b, m - 3, x - 3]
-                        v -= gm * (fac * J[m, y] + fac_t * J[m, 6 + y])
+                        v -= _lhs_row(x, m, G, b) * (fac * J[m, y] + fac_t * J[m, 6 + y])
                     if v != 0.0:
                         rows[n] = rj
                         cols[n] = t0 + y

@@ -107,22 +107,23 @@ def apply_force(b, F, rr, dof, G, f, sign):
 
 
 @nb.njit(cache=True)
+def _pair(a, b, pb, pr, R, X, V, W, track_x, track_v, p0, v0, r0, p1, v1, r1):
+    """States of the two points a, b of an element (see :func:`point_state`)."""
+    point_state(pb[a], pr[a], R, X, V, W, track_x, track_v, p0, v0, r0)
+    point_state(pb[b], pr[b], R, X, V, W, track_x, track_v, p1, v1, r1)
+
+
+@nb.njit(cache=True)
 def element_forces(q, qt, dof, ref, pb, pr, ce_p, ce_k, ce_c, ce_off, ce_bump, ld_p, ld_len, ld_k, ld_c,
                    rs_b, rs_k, track_x, track_v, R, G, X, V, W, f):
     """Generalised forces (added to f) of all suspension elements at q, q̇; R, G, X, V, W are
     work arrays (filled here, then valid for the caller, e.g. the contacts)."""
     body_states(q, qt, dof, ref, R, G, X, V, W)
-    p0 = np.zeros(3)
-    p1 = np.zeros(3)
-    v0 = np.zeros(3)
-    v1 = np.zeros(3)
-    r0 = np.zeros(3)
-    r1 = np.zeros(3)
+    p0, p1, v0, v1, r0, r1 = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
     F = np.zeros(3)
     for e in range(ce_p.shape[0]):
         a, b = ce_p[e, 0], ce_p[e, 1]
-        point_state(pb[a], pr[a], R, X, V, W, track_x, track_v, p0, v0, r0)
-        point_state(pb[b], pr[b], R, X, V, W, track_x, track_v, p1, v1, r1)
+        _pair(a, b, pb, pr, R, X, V, W, track_x, track_v, p0, v0, r0, p1, v1, r1)
         if ce_bump[e]:
             d = p1[1] - p0[1] - ce_off[e, 1]
             gap, k = ce_k[e, 0], ce_k[e, 1]
@@ -136,8 +137,7 @@ def element_forces(q, qt, dof, ref, pb, pr, ce_p, ce_k, ce_c, ce_off, ce_bump, l
         apply_force(pb[b], F, r1, dof, G, f, -1.0)
     for e in range(ld_p.shape[0]):
         a, b = ld_p[e, 0], ld_p[e, 1]
-        point_state(pb[a], pr[a], R, X, V, W, track_x, track_v, p0, v0, r0)
-        point_state(pb[b], pr[b], R, X, V, W, track_x, track_v, p1, v1, r1)
+        _pair(a, b, pb, pr, R, X, V, W, track_x, track_v, p0, v0, r0, p1, v1, r1)
         d0, d1, d2 = p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]
         L = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
         n0, n1, n2 = d0 / L, d1 / L, d2 / L
@@ -223,19 +223,13 @@ def element_jacobian(q, qt, dof, ref, pb, pr, ce_p, ce_k, ce_c, ce_off, ce_bump,
     """Jacobian triplets (from n; returns the new count) of the suspension elements' part of the
     residual (−generalised forces): fac·∂/∂q + fac_t·∂/∂q̇."""
     body_states(q, qt, dof, ref, R, G, X, V, W)
-    p0 = np.zeros(3)
-    p1 = np.zeros(3)
-    v0 = np.zeros(3)
-    v1 = np.zeros(3)
-    r0 = np.zeros(3)
-    r1 = np.zeros(3)
+    p0, p1, v0, v1, r0, r1 = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
     Ba = np.zeros((3, 6))
     Bb = np.zeros((3, 6))
     Kf = np.zeros((3, 3))
     for e in range(ce_p.shape[0]):
         a, b = ce_p[e, 0], ce_p[e, 1]
-        point_state(pb[a], pr[a], R, X, V, W, track_x, track_v, p0, v0, r0)
-        point_state(pb[b], pr[b], R, X, V, W, track_x, track_v, p1, v1, r1)
+        _pair(a, b, pb, pr, R, X, V, W, track_x, track_v, p0, v0, r0, p1, v1, r1)
         Kf[:, :] = 0.0
         if ce_bump[e]:
             d = p1[1] - p0[1] - ce_off[e, 1]
@@ -248,8 +242,7 @@ def element_jacobian(q, qt, dof, ref, pb, pr, ce_p, ce_k, ce_c, ce_off, ce_bump,
         n = add_pair_block(pb[a], pb[b], Ba, Bb, Kf, dof, rows, cols, vals, n)
     for e in range(ld_p.shape[0]):
         a, b = ld_p[e, 0], ld_p[e, 1]
-        point_state(pb[a], pr[a], R, X, V, W, track_x, track_v, p0, v0, r0)
-        point_state(pb[b], pr[b], R, X, V, W, track_x, track_v, p1, v1, r1)
+        _pair(a, b, pb, pr, R, X, V, W, track_x, track_v, p0, v0, r0, p1, v1, r1)
         d = p1 - p0
         L = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
         kk = fac * ld_k[e] + fac_t * ld_c[e]
