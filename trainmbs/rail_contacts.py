@@ -13,11 +13,10 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable
 
 import exudyn as exu
-import exudyn.itemInterface as eii
 import numpy as np
 
+from . import contact_kernel as ck
 from .consist import Train
-from .contact import RailContact
 from .feature import Feature, Rows
 from .histories import RawHistories
 from .track_geometry import TrackGeometry
@@ -33,12 +32,31 @@ Irregularity = Callable[[int, int, np.ndarray], tuple[np.ndarray, np.ndarray, np
 
 
 @dataclass
+class ElementContact:
+    """One contact point of the contact element (``trainmbs.contact_element``): its normal law,
+    index in the element, rail line, the marker's lateral rest position relative to its rail [m]
+    and the state last set per step (position s [m], irregularities r, ry [m], lateral rate [m/s],
+    on the deck or not)."""
+
+    law: object
+    index: int
+    line: object
+    lateral_rest: float = 0.0
+    wheel_law: object | None = None
+    s: float = 0.0
+    r: float = 0.0
+    ry: float = 0.0
+    ry_rate: float = 0.0
+    on_bridge: bool = False
+
+
+@dataclass
 class ContactInfo:
-    """A contact of a train: its :class:`RailContact`, the car point, the train and car index, the
+    """A contact of a train: its :class:`ElementContact`, the car point, the train and car index, the
     contact's position s along its track at t = 0 [m], its track geometry and the wheel–rail model
     that owns it."""
 
-    contact: RailContact
+    contact: ElementContact
     point: ContactPoint
     train: int
     car: int
@@ -67,12 +85,19 @@ class RailContacts(Feature):
         self._groups: list = []
         self._s0 = self._train = None
         self.dy: np.ndarray | None = None      # lateral wheel–rail displacement histories [m] of the last collect
-        self._sensors: list = []
+        self.element = None                    # the ContactElement, set by the assembly
+        self._tables = None
+        self.rel = self.vrel = np.zeros((0, 3))
+        self._rec_t: list[float] = []
+        self._rec_f: list[np.ndarray] = []
+        self._rec_d: list[np.ndarray] = []
+        self._rec_cw: list[np.ndarray] = []
 
     def add(self, contact: ContactInfo) -> int:
         """Add a contact; returns its index."""
         self.contacts.append(contact)
         self._groups = []
+        self._tables = None
         return len(self.contacts) - 1
 
     # --- positions -----------------------------------------------------------------------------
@@ -103,82 +128,119 @@ class RailContacts(Feature):
     # --- per step ------------------------------------------------------------------------------
     def update(self, t: float, static: bool) -> None:
         """Put every contact point where it is at time t [s] (t = 0 during static solutions), with
-        the rail irregularity in the contact offset and the convective rail velocities."""
-        if not self._groups:
-            groups: dict[tuple[int, int], list[int]] = {}
-            for i, c in enumerate(self.contacts):
-                groups.setdefault((c.track.index, c.rail), []).append(i)
-            self._groups = [(self.contacts[idx[0]].track, rail, np.array(idx), [self.contacts[i].contact for i in idx])
-                            for (_, rail), idx in groups.items()]
+        the rail irregularity in the contact offset and the convective rail velocities (one
+        compiled call into the contact element's arrays, ``contact_kernel.place_contacts``);
+        during the run, first record the contacts at the state the step starts from (the last
+        converged one)."""
+        el = self.element
+        if not static:
+            self.record()
+            # each wheel relative to its rail under the offsets and rates the state was solved with
+            self.rel, self.vrel = el.disp.copy(), el.vel.copy()
+            self.vrel[:, 1:] -= el.conv
+        if self._tables is None:
+            self._tables = self._line_tables()
+        line, seg, x0, x1, first, deck, anchor, rest, radius, groups = self._tables
+        n = len(self.contacts)
         s_c = self.positions(t)
-        sdot = self.speeds(t) if not static else np.zeros(len(s_c))
-        self.support.begin_step(static)
-        for track, rail, idx, contacts in self._groups:
-            s = s_c[idx]
-            if self.irregularity is not None:
-                r, dr, ry, dry = self.irregularity(track.index, rail, s)
-            else:
-                r = dr = ry = dry = np.zeros(len(idx))
-            sd = sdot[idx]
-            sl, rl, ryl = s.tolist(), np.asarray(r, float).tolist(), np.asarray(ry, float).tolist()
-            nodes, weights, on, slope_y, slope_z = self.support.locate(track.rails[rail], s)
-            if on is not None:
-                if slope_z is not None:
-                    cz = (sd * (slope_z + dr)).tolist()
-                    cy = (sd * (slope_y + dry)).tolist()
+        sdot = self.speeds(t) if not static else np.zeros(n)
+        irr = self._irr
+        if self.irregularity is not None:
+            for track, rail, idx in groups:
+                for a, v in zip(irr, self.irregularity(track, rail, s_c[idx])):
+                    a[idx] = v
+        qm = self.support.modal_state(static)
+        ck.place_contacts(s_c, sdot, line, seg, x0, x1, first, deck, anchor, rest, radius, *irr,
+                          el.points, el.shapes, qm, len(qm), el.on, el.nodes, el.w, el.pref, el.off, el.conv, el.phi)
+        self._s, self._r, self._ry, self._ry_rate = s_c, irr[0], irr[2], sdot * irr[3]
+        # the wheels move with their train's reference, also in static solutions (the velocity the
+        # creepages see); straight tracks along x
+        el.vnom[:, 0] = self.speeds(t)
+
+    def _line_tables(self) -> tuple:
+        """The rail lines of all contacts concatenated for ``place_contacts`` and each contact's
+        constant data (line, approach anchor, lateral rest position, radius)."""
+        lines: dict[tuple[int, int], int] = {}
+        segs, x0s, x1s, first, deck = [], [], [], [0], []
+        n = len(self.contacts)
+        line = np.zeros(n, np.int64)
+        anchor = np.zeros((n, 3))
+        groups: dict[tuple[int, int], list[int]] = {}
+        for i, c in enumerate(self.contacts):
+            key = (c.track.index, c.rail)
+            groups.setdefault(key, []).append(i)
+            if key not in lines:
+                rl = c.track.rails[c.rail]
+                lines[key] = len(lines)
+                if self.support.carries(rl):
+                    segs.append(rl.segments), x0s.append(rl.x0), x1s.append(rl.x1)
+                    first.append(first[-1] + len(rl.x0))
+                    deck.append(True)
                 else:
-                    cz, cy = (sd * dr).tolist(), (sd * dry).tolist()
-                nodes, weights, on = nodes.tolist(), weights.tolist(), on.tolist()
-                for k, c in enumerate(contacts):
-                    c.ry_rate = float(sd[k] * dry[k])
-                    if on[k]:
-                        c.apply(True, nodes[k], weights[k], sl[k], rl[k], ryl[k])
-                        c.set_convective(cy[k], cz[k])
-                    else:
-                        c.apply(False, None, None, sl[k], rl[k], ryl[k])
-                        c.set_convective(float(sd[k] * dry[k]), float(sd[k] * dr[k]))
-            else:
-                cz, cy = (sd * dr).tolist(), (sd * dry).tolist()
-                for k, c in enumerate(contacts):
-                    c.ry_rate = cy[k]
-                    c.apply(False, None, None, sl[k], rl[k], ryl[k])
-                    c.set_convective(cy[k], cz[k])
+                    first.append(first[-1])
+                    deck.append(False)
+            line[i] = lines[key]
+            anchor[i] = c.track.approach_anchor(c.rail)
+        seg = np.concatenate(segs).astype(np.int64) if segs else np.zeros((1, 3), np.int64)
+        x0 = np.concatenate(x0s) if x0s else np.zeros(1)
+        x1 = np.concatenate(x1s) if x1s else np.zeros(1)
+        rest = np.array([c.contact.lateral_rest for c in self.contacts], float)
+        radius = np.array([c.contact.law.radius for c in self.contacts], float)
+        self._irr = tuple(np.zeros(n) for _ in range(4))
+        return (line, seg, x0, x1, np.array(first, np.int64), np.array(deck, np.bool_), anchor, rest, radius,
+                [(track, rail, np.array(idx)) for (track, rail), idx in groups.items()])
+
+    def record(self, final: bool = False) -> None:
+        """Store the contacts' forces and displacements at the current (converged) state, at the
+        time of that state (in a PreStep: the start of the step; ``final``: after the solve)."""
+        el = self.element
+        el.evaluate()
+        sd = self.mbs.systemData
+        t = float(sd.GetTime() if final else sd.GetTime(exu.ConfigurationType.StartOfStep))
+        if self._rec_t and t <= self._rec_t[-1]:
+            # a step retried with a smaller size starts from the same state again
+            while self._rec_t and t <= self._rec_t[-1]:
+                self._rec_t.pop(), self._rec_f.pop(), self._rec_d.pop(), self._rec_cw.pop()
+        self._rec_t.append(t)
+        self._rec_f.append(el.force.copy())
+        self._rec_d.append(el.disp.copy())
+        self._rec_cw.append(np.column_stack((el.cw_force, el.cw_y)))
+
+    def recorded(self, rows: list[np.ndarray], t: np.ndarray) -> np.ndarray:
+        """Recorded per-step arrays ``rows`` on the time grid t [s] (NaN where no state was
+        recorded at that time)."""
+        rt = np.array(self._rec_t)
+        shape = rows[0].shape if rows else (0,)
+        if not len(rt):
+            return np.full((len(t), *shape), np.nan)
+        k = np.clip(np.searchsorted(rt, t - 1e-9), 0, len(rt) - 1)
+        out = np.array(rows)[k]
+        out[np.abs(rt[k] - t) > 1e-7] = np.nan
+        return out
+
+    def creep_rows(self, t: np.ndarray) -> np.ndarray:
+        """The creep elements' recorded force and moment (6) and lateral displacement (1) on the
+        grid t [s] (nt × n_creep × 7)."""
+        return self.recorded(self._rec_cw, t)
+
+    def lift(self, i: int) -> float:
+        """Vertical connector displacement [m] of contact i at the last evaluation."""
+        return float(self.element.disp[i, 2])
 
     # --- histories -----------------------------------------------------------------------------
-    def add_sensors(self, mbs: exu.MainSystem) -> None:
-        def sensor(k: int, kind: exu.OutputVariableType) -> int:
-            return mbs.AddSensor(eii.SensorObject(objectNumber=k, outputVariableType=kind, storeInternal=True))
-        self._sensors = []
-        for c in self.contacts:
-            # undamped Hertz contacts: the force follows from the gap (same law as the compiled one),
-            # so only displacements are stored; damped or linear laws also store the forces
-            law = c.contact.law
-            need_force = law.kind != "hertz" or law.cz > 0 or c.model.stores_forces
-            forces = [sensor(k, exu.OutputVariableType.Force) for k in c.contact.connectors] if need_force else None
-            disp = [sensor(k, exu.OutputVariableType.Displacement) for k in c.contact.connectors]
-            self._sensors.append((forces, disp))
-
     def collect(self, raw: RawHistories, rows: Rows) -> None:
         t = raw.t
         n = len(self.contacts)
-        raw.Q, raw.gap, raw.Y = np.zeros((len(t), n)), np.zeros((len(t), n)), np.zeros((len(t), n))
         raw.s = self.positions_array(t)
         raw.contacts = tuple(c.point.label for c in self.contacts)
         raw.tracks = np.array([c.track.index for c in self.contacts], int)
         raw.rails = np.array([c.rail for c in self.contacts], int)
-        self.dy = np.zeros((len(t), n))
-        steps = np.arange(len(t))
-        for i, ((fs, ds), c) in enumerate(zip(self._sensors, self.contacts)):
-            # which connector was active: the bridge one while the point is on the bridge
-            active = c.track.on_bridge(c.rail, raw.s[:, i]).astype(int) if len(ds) == 2 else np.zeros(len(t), int)
-            disp = [rows(k) for k in ds]
-            dz = np.stack([d[:, 2] for d in disp], axis=1)[steps, active]
-            dy = np.stack([d[:, 1] for d in disp], axis=1)[steps, active]
-            self.dy[:, i] = dy
-            raw.gap[:, i] = c.model.wheel_lift(c, dy, dz)
-            force = None if fs is None else sum(rows(k) for k in fs)
-            raw.Y[:, i] = c.model.lateral_force(c, dy, force)
-            if force is None:
-                raw.Q[:, i] = c.contact.law.stiffness * np.clip(-dz, 0.0, None) ** 1.5
-            else:
-                raw.Q[:, i] = -force[:, 2]
+        self.record(final=True)
+        F = self.recorded(self._rec_f, t).reshape(len(t), n, 3)
+        D = self.recorded(self._rec_d, t).reshape(len(t), n, 3)
+        raw.Q, raw.gap, raw.Y = np.zeros((len(t), n)), np.zeros((len(t), n)), np.zeros((len(t), n))
+        self.dy = D[:, :, 1].copy()
+        for i, c in enumerate(self.contacts):
+            raw.gap[:, i] = c.model.wheel_lift(c, D[:, i, 1], D[:, i, 2])
+            raw.Y[:, i] = c.model.lateral_force(c, D[:, i, 1], F[:, i])
+            raw.Q[:, i] = -F[:, i, 2]

@@ -12,7 +12,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, ClassVar
 
-import exudyn as exu
 import numpy as np
 
 from ..contact_law import ContactLaw
@@ -64,8 +63,17 @@ class WheelRailModel(Feature):
         """The connector set-up of each of ``car``'s contact points (in their order)."""
         return [ContactSetup(cp.law, True, None, float(cp.y - self.rail_line(train, cp).y)) for cp in car.contacts]
 
+    def add_elements(self, builder, car: CarModel, train: Train) -> None:
+        """Before the train element is made: the model's own linear elements of ``car`` (through
+        the car builder ``builder``, ``trainmbs.car_builder.CarBuilder``)."""
+
+    def creep_elements(self) -> list[tuple[int, tuple[float, float, float], np.ndarray]]:
+        """The model's linear creep elements for the contact element: (wheelset body, track-line
+        anchor [m], kernel parameter row) each (``trainmbs.creep_kernel``)."""
+        return []
+
     def add_car(self, car: CarModel, train: Train, contacts: list[ContactInfo]) -> None:
-        """After ``car``'s contacts exist: the model's own elements of the car."""
+        """After ``car``'s contacts exist (the contact element is made): the model's bookkeeping."""
         self.contacts.extend(contacts)
 
     def wheel_lift(self, c: ContactInfo, dy: np.ndarray, dz: np.ndarray) -> np.ndarray:
@@ -80,15 +88,18 @@ class WheelRailModel(Feature):
 
     def check(self, t: float, step: int) -> None:
         """A wheel lifted above the run's derailment limit [m] ends the run (every
-        LIFT_CHECK_EVERY steps, from the active connector's vertical displacement)."""
+        LIFT_CHECK_EVERY steps, from the contacts' vertical displacement at the step start)."""
         if step % LIFT_CHECK_EVERY or not self.contacts:
             return
-        mbs, limit = self.model.mbs, self.model.derailment_lift
-        for c in self.contacts:
-            lift = mbs.GetObjectOutput(c.contact.active_connector, exu.OutputVariableType.Displacement)[2]
-            if lift > limit:
-                raise Derailment(f"{c.point.label} lifted {1e3 * lift:.1f} mm at t = {t:.3f} s",
-                                 dict(time=float(t), contact=c.point.label, lift=float(lift)))
+        limit = self.model.derailment_lift
+        if not hasattr(self, "_idx"):
+            self._idx = np.array([c.contact.index for c in self.contacts], int)
+        lifts = self.model.element.disp[self._idx, 2]
+        k = int(np.argmax(lifts))
+        if lifts[k] > limit:
+            c, lift = self.contacts[k], float(lifts[k])
+            raise Derailment(f"{c.point.label} lifted {1e3 * lift:.1f} mm at t = {t:.3f} s",
+                             dict(time=float(t), contact=c.point.label, lift=lift))
 
     def static_positions(self) -> list:
         """State the static solution is repeated until it no longer changes (explicit contact
@@ -108,15 +119,11 @@ class WheelRailModel(Feature):
 CENTRE_GUIDANCE_K, CENTRE_GUIDANCE_C = 1e8, 4e5
 
 
-def guide_wheelset_centres(model: Model, car: CarModel, train: Train) -> None:
-    """Longitudinal guidance of every wheelset centre of ``car`` to its track coordinate s(t)
-    (the lateral models free the wheels' own contacts along the rail)."""
-    import exudyn.itemInterface as eii
-
-    from ..contact import add_guidance
-    mbs, geom = model.mbs, model.geometry(train.track)
-    anchor = [float(v) for v in geom.position(0.0)[0] + car.vehicle.wheel_radius * geom.frame(0.0)[2][0]]
+def guide_wheelset_centres(builder, car: CarModel) -> None:
+    """Longitudinal guidance of every wheelset centre of ``car`` to its track coordinate s(t) (the
+    lateral models free the wheels' own contacts along the rail): a spring–damper along x to the
+    centre's reference position in the track frame, which moves with the train."""
     for ws in car.wheelsets():
-        mc = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=ws.body, localPosition=[0.0, 0.0, 0.0]))
-        mg = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=model.ground, localPosition=anchor))
-        add_guidance(mbs, mg, mc, ws.position[0], CENTRE_GUIDANCE_K, CENTRE_GUIDANCE_C, model.guidance(train))
+        anchor = builder.frame_point(builder.layout.ref[ws.body])
+        builder.spring(anchor, builder.marker(ws, (0.0, 0.0, 0.0)), (CENTRE_GUIDANCE_K, 0.0, 0.0),
+                       (CENTRE_GUIDANCE_C, 0.0, 0.0))

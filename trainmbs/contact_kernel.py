@@ -1,0 +1,347 @@
+"""Compiled kernel of the contact element (``trainmbs.contact_element``): every wheel–rail contact
+point of a run in one call per residual — the normal law (Hertz with separation, or a linear
+spring unit), the lateral guidance and the coupling to the deck's modes or to the approach track.
+
+Conventions are those of an Exudyn Cartesian spring–damper connector between rail and wheel:
+d = p_wheel − p_rail − offset, f = (0, k_y·d_y + c_y·(v_y − conv_y), f_z) with the Hertz
+f_z = −C_H·δ^{3/2} + c_z·(v_z − conv_z) for δ = −d_z > 0 (else 0) or the linear
+f_z = k_z·d_z + c_z·(v_z − conv_z); +f acts on the rail point, −f on the wheel point. The rail
+point on the deck is the quadratic interpolation of three mesh points (weights w_k): position
+Σ w_k (x_k + Φ_k q) plus the frame's translation, velocity Σ w_k Φ_k q̇ (material; the convective
+rates come in ``conv``); its generalised modal force is Σ w_k Φ_kᵀ f. Off the deck the rail point
+is the approach anchor on the track body. The wheel's velocity is its body's (relative to the
+travelling reference) plus ``vnom``, the reference's own velocity (the train's ṡ along the track).
+"""
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from .creep_kernel import wheelset_creep
+from .profile_kernel import _law as profile_law
+from .element_kernel import apply_force, body_states, point_jacobian, point_state
+
+
+@nb.njit(cache=True)
+def _rail_state(i, q, qt, on, phi, pref, m0, nm, t0, f0, p, v):
+    """Position p and velocity v of contact i's rail point (``phi[i]``: the deck's mode shapes
+    interpolated at the point, 3 × nm)."""
+    for k in range(3):
+        p[k] = pref[i, k]
+        v[k] = 0.0
+    if on[i]:
+        for k in range(3):
+            u = 0.0
+            ut = 0.0
+            for m in range(nm):
+                u += phi[i, k, m] * q[m0 + m]
+                ut += phi[i, k, m] * qt[m0 + m]
+            p[k] += u
+            v[k] += ut
+        if f0 >= 0:
+            for k in range(3):
+                p[k] += q[f0 + k]
+                v[k] += qt[f0 + k]
+    elif t0 >= 0:
+        for k in range(3):
+            p[k] += q[t0 + k]
+            v[k] += qt[t0 + k]
+
+
+@nb.njit(cache=True)
+def _law(i, d, dv, k, c, conv, hertz, F):
+    """Connector force F (3) of contact i for d, relative velocity dv; returns ∂f_z/∂d_z."""
+    F[0] = 0.0
+    F[1] = k[i, 1] * d[1] + c[i, 1] * (dv[1] - conv[i, 0])
+    if hertz[i]:
+        pen = -d[2]
+        if pen > 0.0:
+            F[2] = -k[i, 2] * pen ** 1.5 + c[i, 2] * (dv[2] - conv[i, 1])
+            return 1.5 * k[i, 2] * np.sqrt(pen)
+        F[2] = 0.0
+        return 0.0
+    F[2] = k[i, 2] * d[2] + c[i, 2] * (dv[2] - conv[i, 1])
+    return k[i, 2]
+
+
+@nb.njit(cache=True)
+def _work():
+    """Per-call work vectors of the contact kernels (3 each)."""
+    return (np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3),
+            np.zeros(3), np.zeros(3))
+
+
+@nb.njit(cache=True)
+def _relative(i, q, qt, body, r, on, phi, pref, off, vnom, m0, nm, t0, f0, R, X, V, W, pw, vw, rr, pr, vr, zero,
+              d, dv, disp, vel):
+    """Contact i's connector displacement d and relative velocity dv (also into disp[i], vel[i]);
+    rr the wheel point's rotated arm."""
+    point_state(body[i], r[i], R, X, V, W, zero, zero, pw, vw, rr)
+    _rail_state(i, q, qt, on, phi, pref, m0, nm, t0, f0, pr, vr)
+    for j in range(3):
+        d[j] = pw[j] - pr[j] - off[i, j]
+        dv[j] = vw[j] + vnom[i, j] - vr[j]
+        disp[i, j] = d[j]
+        vel[i, j] = dv[j]
+
+
+@nb.njit(cache=True)
+def contact_forces(q, qt, dof, ref, body, r, on, phi, pref, off, conv, vnom, k, c, hertz, m0, nm, t0, f0,
+                   prof, P_coef, P_state, P_shared, P_yk, P_sigma, P_scal, R, G, X, V, W, f, force, disp, vel,
+                   JD, JV):
+    """Generalised forces (added to f) of all contacts; each contact's connector force,
+    displacement and relative velocity are written to ``force``, ``disp``, ``vel`` (n × 3).
+    Contacts with ``prof`` set carry the profile law (``trainmbs.profile_kernel``, its arrays
+    indexed by contact; P_scal = clock, μ, c_z, table step)."""
+    body_states(q, qt, dof, ref, R, G, X, V, W)
+    pw, vw, rr, pr, vr, zero, d, dv, F = _work()
+    for i in range(body.shape[0]):
+        b = body[i]
+        _relative(i, q, qt, body, r, on, phi, pref, off, vnom, m0, nm, t0, f0, R, X, V, W, pw, vw, rr, pr, vr, zero,
+                  d, dv, disp, vel)
+        if prof[i]:
+            profile_law(i, disp, vel, P_coef, P_state, P_shared, conv, P_yk[i], P_scal[0], P_sigma[i], P_scal[1],
+                        P_scal[2], P_scal[3], force, JD, JV, False)
+            for j in range(3):
+                F[j] = force[i, j]
+        else:
+            _law(i, d, dv, k, c, conv, hertz, F)
+            for j in range(3):
+                force[i, j] = F[j]
+        apply_force(b, F, rr, dof, G, f, -1.0)     # −F on the wheel point
+        # +F on the rail point
+        if on[i]:
+            for m in range(nm):
+                f[m0 + m] += phi[i, 0, m] * F[0] + phi[i, 1, m] * F[1] + phi[i, 2, m] * F[2]
+            if f0 >= 0:
+                for j in range(3):
+                    f[f0 + j] += F[j]
+        elif t0 >= 0:
+            for j in range(3):
+                f[t0 + j] += F[j]
+
+
+@nb.njit(cache=True)
+def contact_jacobian(q, qt, dof, ref, body, r, on, phi, pref, off, conv, vnom, k, c, hertz, m0, nm, t0, f0,
+                     prof, P_coef, P_state, P_shared, P_yk, P_sigma, P_scal, fac, fac_t, R, G, X, V, W,
+                     force, disp, vel, JD, JV, rows, cols, vals, n):
+    """Jacobian triplets (from n; returns the new count) of the contacts' part of the residual
+    (−generalised forces): fac·∂/∂q + fac_t·∂/∂q̇ (the law's tangent at the current state)."""
+    body_states(q, qt, dof, ref, R, G, X, V, W)
+    pw, vw, rr, pr, vr, zero, d, dv, F = _work()
+    Bw = np.zeros((3, 6))
+    nr = nm + 3
+    Br = np.zeros((3, nr))
+    cr = np.zeros(nr, np.int64)
+    cw = np.zeros(6, np.int64)
+    K = np.zeros((3, 3))
+    for i in range(body.shape[0]):
+        b = body[i]
+        _relative(i, q, qt, body, r, on, phi, pref, off, vnom, m0, nm, t0, f0, R, X, V, W, pw, vw, rr, pr, vr, zero,
+                  d, dv, disp, vel)
+        K[:, :] = 0.0
+        if prof[i]:
+            profile_law(i, disp, vel, P_coef, P_state, P_shared, conv, P_yk[i], P_scal[0], P_sigma[i], P_scal[1],
+                        P_scal[2], P_scal[3], force, JD, JV, True)
+            for a in range(3):
+                for b2 in range(3):
+                    K[a, b2] = fac * JD[i, a, b2] + fac_t * JV[i, a, b2]
+        else:
+            kz = _law(i, d, dv, k, c, conv, hertz, F)
+            K[1, 1] = fac * k[i, 1] + fac_t * c[i, 1]
+            K[2, 2] = fac * kz + (fac_t * c[i, 2] if (kz != 0.0 or not hertz[i]) else 0.0)
+        point_jacobian(b, rr, G, Bw)
+        for j in range(6):
+            cw[j] = dof[b, j]
+        # rail columns: modes, then the frame's or track's translation
+        Br[:, :] = 0.0
+        cr[:] = -1
+        if on[i]:
+            for m in range(nm):
+                cr[m] = m0 + m
+            for kk in range(3):
+                for m in range(nm):
+                    Br[kk, m] = phi[i, kk, m]
+            if f0 >= 0:
+                for kk in range(3):
+                    cr[nm + kk] = f0 + kk
+                    Br[kk, nm + kk] = 1.0
+        elif t0 >= 0:
+            for kk in range(3):
+                cr[nm + kk] = t0 + kk
+                Br[kk, nm + kk] = 1.0
+        # blocks: d = p_w − p_r; force −f on the wheel, +f on the rail; LHS = −(generalised force)
+        for side_a in range(2):
+            for side_b in range(2):
+                s = 1.0 if side_a == side_b else -1.0
+                na = 6 if side_a == 0 else nr
+                nbb = 6 if side_b == 0 else nr
+                for x in range(na):
+                    ri = cw[x] if side_a == 0 else cr[x]
+                    if ri < 0:
+                        continue
+                    for y in range(nbb):
+                        cj = cw[y] if side_b == 0 else cr[y]
+                        if cj < 0:
+                            continue
+                        v = 0.0
+                        for kk in range(3):
+                            ba = Bw[kk, x] if side_a == 0 else Br[kk, x]
+                            if ba == 0.0:
+                                continue
+                            for ll in range(3):
+                                bb = Bw[ll, y] if side_b == 0 else Br[ll, y]
+                                v += ba * K[kk, ll] * bb
+                        if v != 0.0:
+                            rows[n] = ri
+                            cols[n] = cj
+                            vals[n] = s * v
+                            n += 1
+    return n
+
+
+@nb.njit(cache=True)
+def place_contacts(s, sdot, line, seg, x0, x1, first, deck, anchor, rest, radius, r, dr, ry, dry, points, shapes,
+                   qm, nm, on, nodes, w, pref, off, conv, phi):
+    """Every contact's rail point at positions s [m] (rates ṡ [m/s]) on its rail line ``line``
+    (lines concatenated: segments ``seg`` (· × 3 point indices), ranges x0, x1, line k's segments
+    from first[k] to first[k + 1]; ``deck``: the line runs over the bridge): on the deck the three
+    mesh points and quadratic weights (``bridges.modal_basis.Line.locate_with_slope``), else the
+    approach ``anchor``; the offsets (lateral rest + ry, radius + r) and the convective rail
+    velocities ṡ·(∂u/∂s + r′) with the deck slopes from the modal coordinates qm at the step start;
+    ``phi`` (n × 3 × nm) the mode shapes interpolated at each deck point (what the residual reads)."""
+    for i in range(s.shape[0]):
+        k = line[i]
+        a, b = first[k], first[k + 1]
+        si = s[i]
+        inside = deck[k] and si >= x0[a] and si <= x1[b - 1]
+        slope_y = 0.0
+        slope_z = 0.0
+        on[i] = inside
+        if inside:
+            j = a
+            lo, hi = a, b
+            while lo < hi:                       # searchsorted(x0, s, "right") − 1
+                mid = (lo + hi) // 2
+                if x0[mid] <= si:
+                    lo = mid + 1
+                else:
+                    hi = mid
+            j = min(max(lo - 1, a), b - 1)
+            h = x1[j] - x0[j]
+            xi = (si - x0[j]) / h
+            w[i, 0] = 2.0 * (xi - 0.5) * (xi - 1.0)
+            w[i, 1] = -4.0 * xi * (xi - 1.0)
+            w[i, 2] = 2.0 * xi * (xi - 0.5)
+            dws = ((4.0 * xi - 3.0) / h, (4.0 - 8.0 * xi) / h, (4.0 * xi - 1.0) / h)
+            for c in range(3):
+                nd = seg[j, c]
+                nodes[i, c] = nd
+                uy = 0.0
+                uz = 0.0
+                for m in range(nm):
+                    uy += shapes[nd, 1, m] * qm[m]
+                    uz += shapes[nd, 2, m] * qm[m]
+                slope_y += dws[c] * uy
+                slope_z += dws[c] * uz
+            for c in range(3):
+                pref[i, c] = w[i, 0] * points[nodes[i, 0], c] + w[i, 1] * points[nodes[i, 1], c] \
+                    + w[i, 2] * points[nodes[i, 2], c]
+                for m in range(nm):
+                    phi[i, c, m] = w[i, 0] * shapes[nodes[i, 0], c, m] + w[i, 1] * shapes[nodes[i, 1], c, m] \
+                        + w[i, 2] * shapes[nodes[i, 2], c, m]
+        else:
+            for c in range(3):
+                w[i, c] = 0.0
+                pref[i, c] = anchor[i, c]
+        off[i, 0] = 0.0
+        off[i, 1] = rest[i] + ry[i]
+        off[i, 2] = radius[i] + r[i]
+        conv[i, 0] = sdot[i] * (slope_y + dry[i])
+        conv[i, 1] = sdot[i] * (slope_z + dr[i])
+
+
+@nb.njit(cache=True)
+def _lhs_row(x, m, G, b):
+    """Weight of the law's component m in the residual row of slot x of body b: the force
+    components in the translations, Gᵀ·moment in the angles."""
+    if x < 3:
+        return 1.0 if m == x else 0.0
+    return G[b, m - 3, x - 3] if m >= 3 else 0.0
+
+
+@nb.njit(cache=True)
+def creep_forces(q, qt, dof, R, G, X, V, W, body, anchor, off, speed, params, t0, f, force, ydisp, jac, want_jac,
+                 fac, fac_t, rows, cols, vals, n):
+    """The linear creep element of every wheelset (``trainmbs.creep_kernel.wheelset_creep``,
+    the law of ``trainmbs.lateral``): relative to its track line at ``anchor``
+    (moved with the track body), the wheelset's displacement, Tait–Bryan angles, velocity and
+    angular velocity; the law's 6-vector acts negated on the wheelset (force and moment, the
+    moment through Gᵀ on the angles); ``force`` (n × 6) and ``ydisp`` (n, the lateral
+    displacement from the track line [m]) receive each element's. Body states R … W must be
+    current (``contact_forces``).
+    With ``want_jac`` adds the Jacobian triplets from n and returns the new count."""
+    disp = np.zeros(3)
+    rot = np.zeros(3)
+    vel = np.zeros(3)
+    ang = np.zeros(3)
+    F = np.zeros(6)
+    J = np.zeros((6, 12))
+    for i in range(body.shape[0]):
+        b = body[i]
+        for k in range(3):
+            disp[k] = X[b, k] - anchor[i, k] - (q[t0 + k] if t0 >= 0 else 0.0)
+            vel[k] = V[b, k] - (qt[t0 + k] if t0 >= 0 else 0.0)
+            j = dof[b, 3 + k]
+            rot[k] = q[j] if j >= 0 else 0.0
+            ang[k] = W[b, k]
+        wheelset_creep(disp, rot, vel, ang, off[i], speed[i], params[i], F, J)
+        ydisp[i] = disp[1]
+        for k in range(6):
+            force[i, k] = F[k]
+        for k in range(3):
+            j = dof[b, k]
+            if j >= 0:
+                f[j] -= F[k]
+            j = dof[b, 3 + k]
+            if j >= 0:
+                f[j] -= G[b, 0, k] * F[3] + G[b, 1, k] * F[4] + G[b, 2, k] * F[5]
+        if not want_jac:
+            continue
+        # LHS rows: translations +F, angles +Gᵀ·M; columns: u (disp), a (rot), u̇ (vel), ȧ (ω = G·ȧ)
+        for x in range(6):
+            rj = dof[b, x]
+            if rj < 0:
+                continue
+            for y in range(6):
+                cj = dof[b, y]
+                if cj < 0:
+                    continue
+                v = 0.0
+                for m in range(6):
+                    gm = _lhs_row(x, m, G, b)
+                    if gm == 0.0:
+                        continue
+                    if y < 3:
+                        dq = fac * J[m, y] + fac_t * J[m, 6 + y]
+                    else:
+                        dq = fac * J[m, y]
+                        for z in range(3):
+                            dq += fac_t * J[m, 9 + z] * G[b, z, y - 3]
+                    v += gm * dq
+                if v != 0.0:
+                    rows[n] = rj
+                    cols[n] = cj
+                    vals[n] = v
+                    n += 1
+            if t0 >= 0:
+                for y in range(3):
+                    v = 0.0
+                    for m in range(6):
+                        v -= _lhs_row(x, m, G, b) * (fac * J[m, y] + fac_t * J[m, 6 + y])
+                    if v != 0.0:
+                        rows[n] = rj
+                        cols[n] = t0 + y
+                        vals[n] = v
+                        n += 1
+    return n
