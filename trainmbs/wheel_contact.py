@@ -41,6 +41,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba as nb
 import numpy as np
 
 from .wheel_rail.wheel_table import BRANCH_COEFFICIENTS, MAX_SLOPE, WheelTable
@@ -144,58 +145,134 @@ class ProfileContacts:
                 self.coef[w, b, :] = rows[sel][:, 1 + b * nc + cols]
 
     def update(self, t: float, rel: np.ndarray, vrel: np.ndarray, psi_ws: np.ndarray, psid_ws: np.ndarray) -> None:
-        tab, sigma, direction, per = self.table, self.sigma, self._direction, self._wheelset
-        u = sigma * rel[:, 1]
-        # the segment where the wheel will be in the middle of the coming step (less extrapolation)
         h = min(max(t - self._t_last, 0.0), 0.01)            # the step (from the last update)
         self._t_last = t
-        seg = tab.segments(u + 0.5 * h * sigma * vrel[:, 1])
-        v = tab.branch_values(u, seg)                          # (wheel, branch)
-        gap = rel[:, 2:3] - v["height"]
-        # contact points that can touch within the step (closing rate = −d gap/dt)
-        closing = np.abs(v["slope"] * (sigma * vrel[:, 1])[:, None] - vrel[:, 2:3])
-        active = gap < GATE_GAP + GATE_STEPS * max(h, 1e-3) * closing
-        # a contact point entering the step already in penetration was missed by the gate
-        if h > 0:
-            self.missed += int(np.count_nonzero(active & ~self.active & (gap < 0)))
-        # coefficients of the new segment, or of a contact point coming into the step
-        moved = (seg != self.segments) | np.any(active & ~self.active, axis=1)
-        self.segments, self.active = seg, active
-        if np.any(moved):
-            idx = np.nonzero(moved)[0]
-            self._set_coefficients(idx, active[idx])
-        pen = np.maximum(-gap, 0.0)
-        # (a wheel beyond the table's ends, e.g. derailing, gets its end values continued linearly:
-        # held within the table's range of contact angles and to non-negative stiffnesses)
-        delta = np.clip(v["delta"], -_MAX_DELTA, _MAX_DELTA)
-        cos, sin, stiff = np.cos(delta), np.sin(delta), np.maximum(v["C"], 0.0)
-        normal = stiff * cos ** 1.5 * pen ** 1.5
-        f11 = v["k11"] * normal ** (2.0 / 3.0)
-        self.y, self.gap = rel[:, 1], rel[:, 2] - v["height"].max(axis=1)
-        # per wheelset: yaw ψ and rate ψ̇, free-rolling ρ̄ (Σ f11·ξx = 0), the forward speed's
-        # V·sgn and 1/|V|
-        den = f11.reshape(-1, 2 * f11.shape[1]).sum(axis=1)
         speed = np.array([abs(float(p.velocity(t))) for p in self._profiles])
         vabs = np.maximum(speed[self._ws_profile], 0.1)
-        state = np.stack([psi_ws, psid_ws,
-                          (f11 * v["rho"]).reshape(len(den), -1).sum(axis=1) / np.where(den > 0, den, 1.0),
-                          self._ws_direction * vabs, 1.0 / vabs], axis=1)
-        self.shared[:] = state[per][:, [0, 2, 3, 4]]
-        psi, psid, rho_mean, vs, inv_v = (state[per, j:j + 1] for j in range(5))
-        xi_x = (vrel[:, 0:1] - vs * (1.0 + v["rho"] - rho_mean)) * inv_v
-        xi_y = (vrel[:, 1:2] - vs * psi) * inv_v / cos
-        spin = direction * v["k23"] * normal ** (1.0 / 3.0) * (psid * cos * inv_v
-                                                              - (sigma[:, None] * direction / tab.radius) * sin)
-        creep = np.hypot(v["k11"] * xi_x, v["k22"] * xi_y + spin)
-        new = np.stack([active.astype(float), cos, sin, stiff * cos ** 2.5, creep, spin], axis=-1)
-        # the points not evaluated in the step keep their old values (only the gate changes)
-        # (changes below 1e-4 of the value, or 1e-6 of the largest of its kind, are skipped)
-        scale = np.abs(new).max(axis=(0, 1))
-        changed = (np.abs(new - self.state) > 1e-4 * np.abs(new) + 1e-6 * scale) & active[..., None]
-        changed[..., 0] = new[..., 0] != self.state[..., 0]
-        self.state[:] = np.where(changed, new, self.state)
+        tab = self.table
+        cols = np.array([_COLUMN[k] for k in LAW_COEFFICIENTS], np.int64)
+        self.missed += _explicit_update(
+            h, np.ascontiguousarray(rel), np.ascontiguousarray(vrel), np.asarray(psi_ws, float),
+            np.asarray(psid_ws, float), vabs, self._ws_direction, self.sigma, self._wheelset, tab.y,
+            tab.coefficients, cols, float(tab.radius), _MAX_DELTA, self.segments, self.active, self.coef,
+            self.state, self.shared, self.yk, self.y, self.gap)
 
     def derailed(self) -> int | None:
         """Index of a wheel whose flange tip has passed the rail crown, if any."""
         over = np.nonzero(self.sigma * self.y > self.table.y_derail)[0]
         return int(over[0]) if over.size else None
+
+
+_NBC = len(BRANCH_COEFFICIENTS)
+# the columns of a branch's coefficients in a table row (after y_k), compile-time constants
+(_H0, _H1, _H2, _H3, _D0, _D1, _C0, _C1, _P0, _P1, _K11, _K22, _K23) = (
+    BRANCH_COEFFICIENTS.index(k) for k in ("h0", "h1", "h2", "h3", "d0", "d1", "C0", "C1", "p0", "p1", "k11", "k22", "k23"))
+
+
+@nb.njit(cache=True)
+def _explicit_update(h, rel, vrel, psi_ws, psid_ws, vabs, ws_dir, sigma, wheelset, ygrid, coefs, cols, radius,
+                     max_delta, segments, active, coef, state, shared, yk, y, gap_out):
+    """The explicit state of every wheel for the coming step (see :class:`ProfileContacts`), in
+    place; returns the number of contact points found in penetration as they entered the step."""
+    nw, nb = active.shape
+    nseg = coefs.shape[0]
+    dy = ygrid[1] - ygrid[0]
+    iH0, iH1, iH2, iH3, iD0, iD1, iC0, iC1 = _H0, _H1, _H2, _H3, _D0, _D1, _C0, _C1
+    iP0, iP1, iK11, iK22, iK23 = _P0, _P1, _K11, _K22, _K23
+    height = np.empty((nw, nb))
+    rho = np.empty((nw, nb))
+    k11 = np.empty((nw, nb))
+    k22 = np.empty((nw, nb))
+    k23 = np.empty((nw, nb))
+    cosd = np.empty((nw, nb))
+    sind = np.empty((nw, nb))
+    stiff = np.empty((nw, nb))
+    normal = np.empty((nw, nb))
+    new_active = np.zeros((nw, nb), np.bool_)
+    missed = 0
+    for i in range(nw):
+        u = sigma[i] * rel[i, 1]
+        # the segment where the wheel will be in the middle of the coming step
+        ym = u + 0.5 * h * sigma[i] * vrel[i, 1]
+        seg = np.searchsorted(ygrid, ym, side="right") - 1
+        seg = min(max(seg, 0), nseg - 1)
+        row = coefs[seg]
+        tt = u - row[0]
+        tc = min(max(tt, 0.0), dy)
+        moved = seg != segments[i]
+        top = -1e300
+        for b in range(nb):
+            c = 1 + b * _NBC
+            hh = row[c + iH0] + tt * row[c + iH1] + tc * tc * (row[c + iH2] + tc * row[c + iH3])
+            slope = row[c + iH1] + tc * (2.0 * row[c + iH2] + 3.0 * tc * row[c + iH3])
+            g = rel[i, 2] - hh
+            closing = abs(slope * (sigma[i] * vrel[i, 1]) - vrel[i, 2])
+            act = g < 1e-4 + 4.0 * max(h, 1e-3) * closing        # GATE_GAP, GATE_STEPS
+            if act and not active[i, b]:
+                moved = True
+                if h > 0 and g < 0:
+                    missed += 1
+            new_active[i, b] = act
+            height[i, b] = hh
+            top = max(top, hh)
+            delta = min(max(row[c + iD0] + row[c + iD1] * tt, -max_delta), max_delta)
+            cosd[i, b], sind[i, b] = np.cos(delta), np.sin(delta)
+            stiff[i, b] = max(row[c + iC0] + row[c + iC1] * tt, 0.0)
+            rho[i, b] = row[c + iP0] + row[c + iP1] * tt
+            k11[i, b], k22[i, b], k23[i, b] = row[c + iK11], row[c + iK22], row[c + iK23]
+            pen = max(-g, 0.0)
+            normal[i, b] = stiff[i, b] * cosd[i, b] ** 1.5 * pen ** 1.5
+        segments[i] = seg
+        if moved:
+            yk[i] = row[0]
+            for b in range(nb):
+                if new_active[i, b]:
+                    for j in range(cols.shape[0]):
+                        coef[i, b, j] = row[1 + b * _NBC + cols[j]]
+        y[i] = rel[i, 1]
+        gap_out[i] = rel[i, 2] - top
+    # per wheelset: yaw, yaw rate, free-rolling ρ̄ (Σ f11·ξx = 0), V·sgn, 1/|V|
+    nws = psi_ws.shape[0]
+    rho_mean = np.zeros(nws)
+    for k in range(nws):
+        den = 0.0
+        num = 0.0
+        for i in (2 * k, 2 * k + 1):
+            for b in range(nb):
+                f11 = k11[i, b] * normal[i, b] ** (2.0 / 3.0)
+                den += f11
+                num += f11 * rho[i, b]
+        rho_mean[k] = num / (den if den > 0 else 1.0)
+    new = np.empty((nw, nb, 6))
+    for i in range(nw):
+        k = wheelset[i]
+        vs, inv_v = ws_dir[k] * vabs[k], 1.0 / vabs[k]
+        shared[i, 0], shared[i, 1], shared[i, 2], shared[i, 3] = psi_ws[k], rho_mean[k], vs, inv_v
+        d = ws_dir[k]
+        for b in range(nb):
+            xi_x = (vrel[i, 0] - vs * (1.0 + rho[i, b] - rho_mean[k])) * inv_v
+            xi_y = (vrel[i, 1] - vs * psi_ws[k]) * inv_v / cosd[i, b]
+            spin = d * k23[i, b] * normal[i, b] ** (1.0 / 3.0) * (psid_ws[k] * cosd[i, b] * inv_v
+                                                                  - (sigma[i] * d / radius) * sind[i, b])
+            new[i, b, 0] = 1.0 if new_active[i, b] else 0.0
+            new[i, b, 1] = cosd[i, b]
+            new[i, b, 2] = sind[i, b]
+            new[i, b, 3] = stiff[i, b] * cosd[i, b] ** 2.5
+            new[i, b, 4] = np.hypot(k11[i, b] * xi_x, k22[i, b] * xi_y + spin)
+            new[i, b, 5] = spin
+    # the points not evaluated in the step keep their old values (only the gate changes); changes
+    # below 1e-4 of the value, or 1e-6 of the largest of its kind, are skipped
+    scale = np.zeros(6)
+    for i in range(nw):
+        for b in range(nb):
+            for j in range(6):
+                scale[j] = max(scale[j], abs(new[i, b, j]))
+    for i in range(nw):
+        for b in range(nb):
+            active[i, b] = new_active[i, b]
+            state[i, b, 0] = new[i, b, 0]
+            if new_active[i, b]:
+                for j in range(1, 6):
+                    if abs(new[i, b, j] - state[i, b, j]) > 1e-4 * abs(new[i, b, j]) + 1e-6 * scale[j]:
+                        state[i, b, j] = new[i, b, j]
+    return missed
