@@ -73,6 +73,10 @@ def scenario(case: str, solver: str, seconds: float | None) -> str:
 
 
 def run(tree: Path, text: str, work: Path) -> dict:
+    """The worker's metrics of ``text`` run by ``tree`` (cached in ``work``/result.json)."""
+    cached = work / "result.json"
+    if cached.exists():
+        return json.loads(cached.read_text())
     work.mkdir(parents=True, exist_ok=True)
     path = work / "scenario.toml"
     path.write_text(text)
@@ -82,7 +86,9 @@ def run(tree: Path, text: str, work: Path) -> dict:
     line = [x for x in res.stdout.splitlines() if x.startswith("RESULT ")]
     if not line:
         raise RuntimeError(f"{tree}: run failed\n{res.stderr[-3000:]}")
-    return json.loads(line[0][7:])
+    out = json.loads(line[0][7:])
+    cached.write_text(json.dumps(out))
+    return out
 
 
 def main() -> None:
@@ -91,20 +97,26 @@ def main() -> None:
     ap.add_argument("--tree", type=Path, default=Path(__file__).resolve().parents[1])
     ap.add_argument("--cases", default="fra5,quake")
     ap.add_argument("--seconds", type=float, default=None, help="simulated time (default: the scenario's)")
+    ap.add_argument("--work", type=Path, default=None, help="keep (and reuse) the runs here")
     args = ap.parse_args()
     converged = "\n[solver]\nstep = 0.00025\nrelative_tolerance = 1e-8\n"
     with tempfile.TemporaryDirectory() as tmp:
+        work = args.work or Path(tmp)
         for case in args.cases.split(","):
-            ref = run(args.reference, scenario(case, converged, args.seconds), Path(tmp) / f"{case}-ref")
-            new = run(args.tree, scenario(case, "", args.seconds), Path(tmp) / f"{case}-new")
-            print(f"\n{case}: reference {ref['status']} ({ref['steps']} steps, {ref['wall_s']:.0f} s), "
-                  f"tested {new['status']} ({new['steps']} steps, {new['wall_s']:.0f} s)")
+            ref = run(args.reference, scenario(case, converged, args.seconds), work / f"{case}-ref")
+            # the tested model converged too (model differences) and at its default settings
+            conv = run(args.tree, scenario(case, converged, args.seconds), work / f"{case}-conv")
+            new = run(args.tree, scenario(case, "", args.seconds), work / f"{case}-new")
+            print(f"\n{case}: reference {ref['status']} ({ref['steps']} steps, {ref['wall_s']:.0f} s); tested "
+                  f"converged {conv['status']} ({conv['wall_s']:.0f} s), default {new['status']} "
+                  f"({new['steps']} steps, {new['wall_s']:.0f} s)")
             for k, v in ref.items():
                 if k in ("status", "wall_s", "steps"):
                     continue
-                w = new.get(k, float("nan"))
-                rel = abs(w - v) / abs(v) if v else float("nan")
-                print(f"  {k:28s} reference {v:12.6g}  tested {w:12.6g}  difference {100 * rel:6.2f} %")
+                c, w = conv.get(k, float("nan")), new.get(k, float("nan"))
+                rc, rw = ((abs(x - v) / abs(v) if v else float("nan")) for x in (c, w))
+                print(f"  {k:28s} reference {v:11.5g}  converged {c:11.5g} ({100 * rc:6.2f} %)  "
+                      f"default {w:11.5g} ({100 * rw:6.2f} %)")
 
 
 if __name__ == "__main__":
