@@ -318,3 +318,19 @@ def test_connect_streams_to_a_listener_as_well_as_the_file(tmp_path):
     finally:
         os.killpg(proc.pid, signal.SIGTERM)  # the group this test started, by its id
         proc.wait(timeout=10)
+
+
+def test_frame_quaternions_are_exudyns_tait_bryan_rotations():
+    """The recording's body orientations: the vectorised quaternions of the train element's
+    Tait–Bryan angles equal Exudyn's rotation-matrix → Euler-parameter conversion (up to the sign
+    of a quaternion) to 1e-12, at angles up to ~1 rad."""
+    import numpy as np
+    from exudyn.rigidBodyUtilities import RotationMatrix2EulerParameters, RotXYZ2RotationMatrix
+
+    from trainmbs.recording import _quaternions
+    angles = np.random.default_rng(0).normal(scale=0.3, size=(50, 3))
+    q = _quaternions(angles)
+    for a, qk in zip(angles, q):
+        ep = RotationMatrix2EulerParameters(RotXYZ2RotationMatrix(a))
+        ref = np.array([ep[1], ep[2], ep[3], ep[0]])
+        assert np.allclose(qk * np.sign(qk[3]), ref * np.sign(ref[3]), atol=1e-12)

@@ -83,8 +83,6 @@ class FrameReader:
 
     def read(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, dict[str, np.ndarray]]:
         """positions (n × 3) [m], quaternions (n × 4, xyzw), deck uz (n_x) [m], scalar groups."""
-        from exudyn.rigidBodyUtilities import RotationMatrix2EulerParameters, RotXYZ2RotationMatrix
-
         from .rail_contacts import travel
         mbs = self.model.mbs
         sd = mbs.systemData
@@ -95,10 +93,7 @@ class FrameReader:
         pos = self.ref + u[:, :3]
         if self.model.trains:
             pos[:, 0] += travel(self.model.trains, t)[self.body_train, 0]
-        quat = np.zeros((len(pos), 4))
-        for k, a in enumerate(u[:, 3:]):
-            ep = RotationMatrix2EulerParameters(RotXYZ2RotationMatrix(a))
-            quat[k] = (ep[1], ep[2], ep[3], ep[0])
+        quat = _quaternions(u[:, 3:])
         scalars: dict[str, np.ndarray] = {}
         deck = None
         if self.modal is not None:
@@ -113,3 +108,16 @@ class FrameReader:
         if self.cars:
             scalars["car/acc_z_m_s2"] = np.asarray(sd.GetODE2Coordinates_tt())[self.car_slots]
         return pos, quat, deck, scalars
+
+
+def _quaternions(angles: np.ndarray) -> np.ndarray:
+    """Unit quaternions (x, y, z, w) of Tait–Bryan angles (n × 3) [rad], R = Rx(φ)·Ry(θ)·Rz(ψ):
+    the product q_x(φ) ⊗ q_y(θ) ⊗ q_z(ψ), vectorised over the bodies."""
+    h = 0.5 * np.asarray(angles, float)
+    c, s = np.cos(h), np.sin(h)
+    cx, cy, cz, sx, sy, sz = c[:, 0], c[:, 1], c[:, 2], s[:, 0], s[:, 1], s[:, 2]
+    w = cx * cy * cz - sx * sy * sz
+    x = sx * cy * cz + cx * sy * sz
+    y = cx * sy * cz - sx * cy * sz
+    z = cx * cy * sz + sx * sy * cz
+    return np.column_stack((x, y, z, w))

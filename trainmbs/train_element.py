@@ -304,6 +304,7 @@ class TrainElementStep(Feature):
                             if body_train is not None and any(tr.profile.kind != "constant" for tr in self.trains)
                             else None)
         self.t: list[float] = []
+        self._stacked: dict[str, tuple[int, np.ndarray]] = {}
         self.q: list[np.ndarray] = []
         self.qdd: list[np.ndarray] = []
 
@@ -344,7 +345,11 @@ class TrainElementStep(Feature):
         if not self.t or self.t[-1] < float(self.train.mbs.systemData.GetTime()):
             self.record(final=True)
         rt = np.array(self.t)
-        data = np.array(getattr(self, which))
+        # the stacked records, made once per length (every output of a collect reads them)
+        cached = self._stacked.get(which)
+        if cached is None or cached[0] != len(self.t):
+            cached = self._stacked[which] = (len(self.t), np.array(getattr(self, which)))
+        data = cached[1]
         k = np.clip(np.searchsorted(rt, np.asarray(t) - 1e-9), 0, len(rt) - 1)
         out = data[k]
         out[np.abs(rt[k] - t) > 1e-7] = np.nan
