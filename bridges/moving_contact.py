@@ -25,18 +25,17 @@ from .modal_basis import Line, lagrange3, lagrange4
 @contextmanager
 def allocation_warning_off() -> Iterator[None]:
     """Switch off, for one solve, Exudyn's "detected large amount (N) of memory allocations"
-    warning, which moving contact points trigger by design.
+    warning, which moving forces (:class:`MovingRailForce`) trigger by design.
 
     ``exudyn.SolveDynamic`` prints it when its C++ vector/matrix counters grew by more than
     ``exudyn.solver.solverCheckMemoryAllocationsThreshold`` (10⁵) and by at least one per Newton
-    step. Every step each point on the deck gets its new quadratic weights through
-    ``SetMarkerParameter(…, "weightingFactors", …)``, which copies them into a new C++ Vector, and
-    the step hook's ``GetObjectOutput`` returns a new Vector (measured: 2 ICE3 cars over 2 × 20 m,
-    1590 steps: 9216 + 2544 of the 11 780 new vectors; the default run: 123 000 in 3960 steps).
-    That is how moving markers work through Exudyn's Python interface (there is no moving-marker
-    item), and ~0.1 µs an allocation is nothing against ~10 ms a step, so the warning says nothing
-    here. ``exudyn.solver.solverCheckMemoryAllocations`` is not read by Exudyn 1.13; the threshold
-    is the switch, set to ∞ inside the block and restored after it."""
+    step. Every step each force on the deck gets its new weights through
+    ``SetMarkerParameter(…, "weightingFactors", …)``, which copies them into a new C++ Vector
+    (measured with the former moving contact markers: the default train run made 123 000 new
+    vectors in 3960 steps). That is how moving markers work through Exudyn's Python interface
+    (there is no moving-marker item), and ~0.1 µs an allocation is nothing against a step, so the
+    warning says nothing here. ``exudyn.solver.solverCheckMemoryAllocations`` is not read by
+    Exudyn 1.13; the threshold is the switch, set to ∞ inside the block and restored after it."""
     import exudyn.solver as exu_solver
     old = exu_solver.solverCheckMemoryAllocationsThreshold
     exu_solver.solverCheckMemoryAllocationsThreshold = math.inf

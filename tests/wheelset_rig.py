@@ -162,7 +162,7 @@ def wheelset_rig(v: float, y0: float, hertz_G: float, wheel_table=None, friction
         element.P_scal[1:] = wheels.scalars
     # the contacts on the rails of a rigid straight track (rails at ±B, rail top z = 0)
     geom = TrackGeometry.of(None, 0)
-    rails = RailContacts(mbs, [Train("rig", (), 0, 1, 0.0, profile)], RigidSupport(mbs, None, None, ground), None)
+    rails = RailContacts(mbs, [Train("rig", (), 0, 1, 0.0, profile)], RigidSupport(mbs, None, None), None)
     rails.element = element
     for i, cp in enumerate(points):
         wheel_law = ("profile", i) if wheels is not None else None

@@ -162,7 +162,7 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
     elif bridge is not None and ground_motion is not None:
         from bridges.seismic import drive_frame
         drive_frame(mbs, bridge, ground_motion)
-    support = RigidSupport(mbs, bridge, basis, ground)
+    support = RigidSupport(mbs, bridge, basis)
     model = Model(sc, mbs, basis, bridge, ground, trains, support,
                   RailContacts(mbs, trains, support, irregularity), MovingForces(mbs, trains, support, bridge),
                   None, [], irregularity=irregularity, ground_motion=ground_motion,   # type: ignore[arg-type]
@@ -276,7 +276,7 @@ def _add_contacts(model: Model, pending: list) -> None:
         added = []
         for cp, (pt, st) in zip(car.contacts, points):
             s0 = float(car.centre + cp.offset)
-            ec = ElementContact(st.law, i, geom.rails[cp.rail], st.lateral_rest, st.wheel_law, s0)
+            ec = ElementContact(st.law, i, geom.rails[cp.rail], st.lateral_rest, st.wheel_law)
             info = ContactInfo(ec, cp, ti, ci, s0, geom, wr)
             model.rail_contacts.add(info)
             added.append(info)

@@ -3,10 +3,10 @@ the contact bodies' node of the train element, the bridge's modal node and (eart
 track body and bridge frame nodes, evaluated by ``trainmbs.contact_kernel`` in one Python call per
 residual, with its sparse analytic Jacobian.
 
-Per step (:meth:`ContactElement.place`) the caller sets, vectorised over contacts, where each
-rail point is (on the deck: three mesh points and weights; else the approach anchor), the
-connector offsets (irregularities, lateral rest position, wheel radius) and the convective rail
-velocities. After each step :meth:`record` stores the contacts' forces and displacements at the
+Per step the rail contacts (``trainmbs.rail_contacts``, through ``contact_kernel.place_contacts``)
+set, vectorised over contacts, where each rail point is (on the deck: the mode shapes interpolated
+there; else the approach anchor), the connector offsets (irregularities, lateral rest position,
+wheel radius) and the convective rail velocities. After each step :meth:`record` stores the contacts' forces and displacements at the
 converged state (the histories read those; no sensor evaluates a law again).
 """
 from __future__ import annotations
@@ -113,24 +113,6 @@ class ContactElement:
         self.object = mbs.AddObject(eii.ObjectGenericODE2(
             name="contacts", nodeNumbers=nodes, forceUserFunction=self._force, jacobianUserFunction=self._jacobian,
             visualization=eii.VObjectGenericODE2(show=False)))
-
-    # --- per step ------------------------------------------------------------------------------
-    def place(self, idx: np.ndarray, on: np.ndarray, nodes: np.ndarray | None, weights: np.ndarray | None,
-              anchor: np.ndarray, offset: np.ndarray, conv: np.ndarray) -> None:
-        """Contacts ``idx``: on the deck (``on``) at mesh points ``nodes`` with ``weights`` (m × 3),
-        else at the approach ``anchor`` (3, reference position on the track body); connector
-        ``offset`` (m × 3) [m] and convective rail velocities ``conv`` (m × 2: y, z) [m/s]."""
-        self.on[idx] = on
-        if nodes is not None:
-            self.nodes[idx] = nodes
-            self.w[idx] = np.where(on[:, None], weights, 0.0)
-            deck = np.einsum("mk,mkj->mj", self.w[idx], self.points[self.nodes[idx]])
-            self.pref[idx] = np.where(on[:, None], deck, anchor)
-            self.phi[idx] = np.einsum("mk,mkjn->mjn", self.w[idx], self.shapes[self.nodes[idx]])
-        else:
-            self.pref[idx] = anchor
-        self.off[idx] = offset
-        self.conv[idx] = conv
 
     def _args(self):
         return (self.dof, self.ref, self.body, self.r, self.on, self.phi, self.pref, self.off, self.conv,

@@ -34,20 +34,14 @@ Irregularity = Callable[[int, int, np.ndarray], tuple[np.ndarray, np.ndarray, np
 @dataclass
 class ElementContact:
     """One contact point of the contact element (``trainmbs.contact_element``): its normal law,
-    index in the element, rail line, the marker's lateral rest position relative to its rail [m]
-    and the state last set per step (position s [m], irregularities r, ry [m], lateral rate [m/s],
-    on the deck or not)."""
+    index in the element, rail line, the point's lateral rest position relative to its rail [m]
+    and the wheel–rail model's own handle (the profile contact's wheel), if any."""
 
     law: object
     index: int
     line: object
     lateral_rest: float = 0.0
     wheel_law: object | None = None
-    s: float = 0.0
-    r: float = 0.0
-    ry: float = 0.0
-    ry_rate: float = 0.0
-    on_bridge: bool = False
 
 
 @dataclass
@@ -143,7 +137,8 @@ class RailContacts(Feature):
         line, seg, x0, x1, first, deck, anchor, rest, radius, groups = self._tables
         n = len(self.contacts)
         s_c = self.positions(t)
-        sdot = self.speeds(t) if not static else np.zeros(n)
+        speed = self.speeds(t)
+        sdot = speed if not static else np.zeros(n)
         irr = self._irr
         if self.irregularity is not None:
             for track, rail, idx in groups:
@@ -152,10 +147,10 @@ class RailContacts(Feature):
         qm = self.support.modal_state(static)
         ck.place_contacts(s_c, sdot, line, seg, x0, x1, first, deck, anchor, rest, radius, *irr,
                           el.points, el.shapes, qm, len(qm), el.on, el.nodes, el.w, el.pref, el.off, el.conv, el.phi)
-        self._s, self._r, self._ry, self._ry_rate = s_c, irr[0], irr[2], sdot * irr[3]
+        self._ry, self._ry_rate = irr[2], sdot * irr[3]
         # the wheels move with their train's reference, also in static solutions (the velocity the
         # creepages see); straight tracks along x
-        el.vnom[:, 0] = self.speeds(t)
+        el.vnom[:, 0] = speed
 
     def _line_tables(self) -> tuple:
         """The rail lines of all contacts concatenated for ``place_contacts`` and each contact's

@@ -143,7 +143,7 @@ def simulate(model: Model, end_time: float, settings: SolverSettings,
     status, cause, stop_time = "completed", "", float(es.timeIntegration.endTime)
     try:
         with stop.deferred() if stop is not None else nullcontext(), allocation_warning_off():
-            ok = exu.SolveDynamic(mbs, es, showHints=False, showCausingItems=False)   # moving contacts allocate by design
+            ok = exu.SolveDynamic(mbs, es, showHints=False, showCausingItems=False)   # moving forces allocate by design
         if not ok:
             status, cause = "stopped", "Newton iterations did not converge"
     except SOLVER_FAILURES as exc:          # Newton failure, step below the minimum, singular matrix

@@ -35,10 +35,10 @@ class TrackSupport(Protocol):
 
 
 class RigidSupport:
-    """Rails rigidly on the deck of ``bridge`` (modal basis ``basis``) and on the ``ground`` body."""
+    """Rails rigidly on the deck of ``bridge`` (modal basis ``basis``) and on the approach ground."""
 
-    def __init__(self, mbs: exu.MainSystem, bridge: BridgeBody | None, basis: ModalBasis | None, ground: int) -> None:
-        self.mbs, self.bridge, self.basis, self.ground = mbs, bridge, basis, ground
+    def __init__(self, mbs: exu.MainSystem, bridge: BridgeBody | None, basis: ModalBasis | None) -> None:
+        self.mbs, self.bridge, self.basis = mbs, bridge, basis
         self.system = SystemState(mbs)      # replaced by the run's shared one (assembly)
         self._modal_index = 0
 

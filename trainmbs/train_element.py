@@ -257,8 +257,7 @@ class TrainElement:
         scale = max(np.abs(K).max(), 1.0)
         K[np.abs(K) < 1e-12 * scale] = 0.0
         D[np.abs(D) < 1e-12 * max(np.abs(D).max(), 1.0)] = 0.0
-        self.K0, self.D0 = K, D
-        self._K0, self._D0 = sparse.csr_matrix(K), sparse.csr_matrix(D)
+        self.K0, self.D0 = sparse.csr_matrix(K), sparse.csr_matrix(D)
         mbs = self.mbs
         for name, M in (("stiffnessMatrix", K), ("dampingMatrix", D)):
             r, c = np.nonzero(M)
@@ -273,7 +272,7 @@ class TrainElement:
         """Set the force vector from the exact forces at the current state (the step start), plus
         ``frame_force`` (the travelling frame's inertial force, n) if given."""
         q, qt = self.state()
-        fv = self.forces(q, qt) + self._K0 @ q + self._D0 @ qt
+        fv = self.forces(q, qt) + self.K0 @ q + self.D0 @ qt
         if frame_force is not None:
             fv += frame_force
         self.mbs.SetObjectParameter(self.object, "forceVector", fv)
@@ -315,7 +314,7 @@ class TrainElementStep(Feature):
         self.set_spin(t)
         frame = None
         if self._frame_mass is not None:
-            acc = np.array([tr.direction * _acceleration(tr.profile, t) for tr in self.trains])
+            acc = np.array([tr.direction * float(_acceleration(tr.profile, t)) for tr in self.trains])
             frame = -(acc @ self._frame_mass)
         self.train.step(frame)
 
@@ -375,12 +374,14 @@ class TrainElementStep(Feature):
         if which == "qdd" and self.body_train is not None and self.body_train[body] >= 0:
             tr = self.trains[self.body_train[body]]
             if tr.profile.kind != "constant":
-                out[:, 0] += tr.direction * np.array([_acceleration(tr.profile, float(x)) for x in t])
+                out[:, 0] += tr.direction * _acceleration(tr.profile, np.asarray(t, float))
         return out
 
 
 
-def _acceleration(profile, t: float, dt: float = 1e-6) -> float:
-    """d v/d t [m/s²] of a speed profile at t [s] (central difference: its ramps are linear, at a
-    ramp's ends this is the mean of the two sides)."""
-    return float((profile.velocity(t + dt) - profile.velocity(max(t - dt, 0.0))) / (t + dt - max(t - dt, 0.0)))
+def _acceleration(profile, t, dt: float = 1e-6):
+    """d v/d t [m/s²] of a speed profile at time(s) t [s] (central difference: its ramps are
+    linear, at a ramp's ends this is the mean of the two sides)."""
+    lo = np.maximum(np.asarray(t, float) - dt, 0.0)
+    hi = np.asarray(t, float) + dt
+    return (profile.velocity(hi) - profile.velocity(lo)) / (hi - lo)

@@ -46,8 +46,6 @@ class WheelRailModel(Feature):
     name: ClassVar[str] = ""
     #: applies only to cars running on wheelsets (else the guidance model takes the car)
     wheelsets: ClassVar[bool] = False
-    #: the contact connectors' forces are stored (not rebuilt from the gap)
-    stores_forces: ClassVar[bool] = False
 
     def __init__(self, model: Model) -> None:
         self.model = model

@@ -26,7 +26,6 @@ class ProfileContact(WheelRailModel):
 
     name = "profile"
     wheelsets = True
-    stores_forces = True
 
     def __init__(self, model) -> None:
         super().__init__(model)
@@ -38,6 +37,7 @@ class ProfileContact(WheelRailModel):
         self._wheel = np.zeros(0, int)        # each of this model's contacts: its wheel
         self._index = np.zeros(0, int)        # each wheel: its contact in the element
         self._ws_body: list[int] = []         # each wheelset: its body
+        self._yaw: np.ndarray | None = None
 
     def setup(self, car: CarModel, train: Train) -> list[ContactSetup]:
         setups = creep_contact_setups(self, car, train, car_creep_parameters(car))
@@ -72,7 +72,9 @@ class ProfileContact(WheelRailModel):
         else:
             rel, vrel = rc.rel[self._index], rc.vrel[self._index]
         q, qt = tr.state()
-        yaw = np.array([tr.dof[b, 5] for b in self._ws_body], int)
+        if self._yaw is None:             # each wheelset's yaw coordinate in the train element
+            self._yaw = np.array([tr.dof[b, 5] for b in self._ws_body], int)
+        yaw = self._yaw
         psi = np.where(yaw >= 0, q[np.maximum(yaw, 0)], 0.0)
         psid = np.where(yaw >= 0, qt[np.maximum(yaw, 0)], 0.0)
         prof = self.profile
