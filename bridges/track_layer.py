@@ -21,7 +21,8 @@ component c → ``5·(r·n_nodes + i) + c``; sleeper j, component c → ``10·n_
 
 Every spring/damper is one row of a sparse map G (relative displacement δ = G q, minus the base motion for
 springs to the base), so K = Kᵣ + Gᵀ diag(k) G and D = Gᵀ diag(c) G, and the recovered force is k δ + c δ̇.
-Not yet coupled to trains, contact or the deck (issue 16).
+In train runs the layer is an Exudyn body coupled to the deck modes and the contacts by
+``trainmbs.elastic_track``.
 """
 from __future__ import annotations
 
@@ -31,6 +32,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import numba as nb
 import numpy as np
 import scipy.sparse as sp
 
@@ -46,7 +48,8 @@ LATERAL, VERTICAL = 0, 1
 @dataclass(frozen=True)
 class RailSection:
     """Rail steel and section: E, G [Pa], rho [kg/m³], A [m²], Iy (vertical bending) and Iz (lateral
-    bending) [m⁴], J torsion constant [m⁴]; Ip = Iy + Iz is the polar moment for the torsional inertia.
+    bending) [m⁴], J torsion constant [m⁴]; Ip = Iy + Iz is the polar moment for the torsional inertia;
+    ``head_height`` [m] from the roll axis to the rail top (the lever of a lateral wheel force on the rail).
     Bounds: any steel, and sections up to ten times the heaviest crane rails."""
     E: float = spec(unit="Pa", gt=0, le=1e12)
     G: float = spec(unit="Pa", gt=0, le=1e12)
@@ -55,6 +58,7 @@ class RailSection:
     Iy: float = spec(unit="m⁴", gt=0, le=1e-3)
     Iz: float = spec(unit="m⁴", gt=0, le=1e-3)
     J: float = spec(unit="m⁴", gt=0, le=1e-3)
+    head_height: float = spec(0.0, unit="m", ge=0, le=0.5)
 
     def __post_init__(self) -> None:
         check(self)
@@ -185,10 +189,23 @@ def _element(blocks: tuple[np.ndarray, np.ndarray, np.ndarray]) -> np.ndarray:
     return out
 
 
-def _hermite(xi: float, L: float) -> np.ndarray:
-    """Hermite cubic shape functions for (w1, w1', w2, w2') at ξ ∈ [0, 1]."""
-    return np.array([1 - 3 * xi**2 + 2 * xi**3, L * (xi - 2 * xi**2 + xi**3),
-                     3 * xi**2 - 2 * xi**3, L * (xi**3 - xi**2)])
+@nb.njit(cache=True)
+def rail_weights(xi: float, L: float, W: np.ndarray, dW: np.ndarray) -> None:
+    """Weights W (3 × 10) of (lateral, vertical, roll) of a rail point at ξ ∈ [0, 1] of an element of
+    length L [m] on the element's 10 coordinates (node a: 0–4, node b: 5–9), and their x-derivatives dW
+    [1/m]: Hermite cubics for (v, θz) and (w, −θy), linear for θx. Compiled: the contact placement calls
+    it per contact and step (``trainmbs.contact_kernel``)."""
+    n = (1 - 3 * xi**2 + 2 * xi**3, L * (xi - 2 * xi**2 + xi**3), 3 * xi**2 - 2 * xi**3, L * (xi**3 - xi**2))
+    dn = ((-6 * xi + 6 * xi**2) / L, 1 - 4 * xi + 3 * xi**2, (6 * xi - 6 * xi**2) / L, 3 * xi**2 - 2 * xi)
+    W[:, :] = 0.0
+    dW[:, :] = 0.0
+    for k in range(4):
+        W[0, _LAT[k]] = n[k]
+        dW[0, _LAT[k]] = dn[k]
+        W[1, _VER[k]] = n[k] * _VSIGN[k]
+        dW[1, _VER[k]] = dn[k] * _VSIGN[k]
+    W[2, _TOR[0]], W[2, _TOR[1]] = 1.0 - xi, xi
+    dW[2, _TOR[0]], dW[2, _TOR[1]] = -1.0 / L, 1.0 / L
 
 
 # ---------------------------------------------------------------- the assembled model
@@ -288,11 +305,8 @@ class TrackLayer:
         le = self.node_x[1] - self.node_x[0]
         e = min(int((x - self.x0) // le), self.n_nodes - 2)
         xi = min(max((x - self.node_x[e]) / le, 0.0), 1.0)
-        n = _hermite(xi, le)
         W = np.zeros((3, 10))
-        W[0, _LAT] = n
-        W[1, _VER] = n * _VSIGN
-        W[2, _TOR] = (1 - xi, xi)
+        rail_weights(xi, le, W, np.zeros((3, 10)))
         idx = 5 * (rail * self.n_nodes + e) + np.arange(10)
         return idx, W
 
