@@ -35,6 +35,7 @@ from .rail_contacts import ContactInfo, ElementContact, Irregularity, RailContac
 from .train_element import TrainElement, TrainElementStep
 from .solver_settings import SolverSettings
 from .track_geometry import TrackGeometry
+from .elastic_track import ElasticSupport, LayerRun
 from .track_support import RigidSupport, TrackSupport
 from .vehicle_kinds import GRAVITY, BodyInfo, CarModel, Placement, kind_of
 from .vehicle_types import hertz_constant
@@ -121,7 +122,7 @@ class Model:
 
 def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irregularity | None = None,
                 tread: str = "worn", spin: str = "kinematic", lateral: str = "guidance",
-                ground_motion=None, support_drives=None) -> Model:
+                ground_motion=None, support_drives=None, layer: LayerRun | None = None) -> Model:
     """Assemble bridge, approaches and trains (not yet at equilibrium; see :func:`static_equilibrium`).
 
     ``lateral``: the wheel–rail model (a name of ``trainmbs.contact_models.MODELS``): "guidance"
@@ -134,7 +135,10 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
     bridge frame and the approach track (a rigid track body carrying every approach and guidance
     marker) follow the ground (Yang–Yau–Wu ch. 11). ``support_drives``: one drive per bearing line of
     a Craig–Bampton basis (multi-support input, e.g. wave passage); the approach track then follows
-    ``ground_motion``."""
+    ``ground_motion``.
+
+    ``layer`` (a :class:`trainmbs.elastic_track.LayerRun`): the rails on a track layer (pads,
+    sleepers, ballast or slab) on the bridge and the approaches instead of rigidly attached."""
     cls = model_class(lateral)
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
@@ -162,7 +166,12 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
     elif bridge is not None and ground_motion is not None:
         from bridges.seismic import drive_frame
         drive_frame(mbs, bridge, ground_motion)
-    support = RigidSupport(mbs, bridge, basis)
+    if layer is None:
+        support = RigidSupport(mbs, bridge, basis)
+    else:
+        support = ElasticSupport(mbs, bridge, basis, layer.params, layer.segments(trains),
+                                 frame_node=bridge.frame_node if (bridge is not None and ground_motion is not None) else None,
+                                 track_node=track_node, points=layer.points)
     model = Model(sc, mbs, basis, bridge, ground, trains, support,
                   RailContacts(mbs, trains, support, irregularity), MovingForces(mbs, trains, support, bridge),
                   None, [], irregularity=irregularity, ground_motion=ground_motion,   # type: ignore[arg-type]
@@ -186,7 +195,8 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
     of_train = {b.body: ti for ti, cars in enumerate(model.cars) for car in cars for b in car.bodies}
     body_train = np.array([of_train.get(b, -1) for b in range(len(builder.layout.mass))], int)
     model.stepper = TrainElementStep(model.train, trains, body_train)
-    model.features = [model.stepper, model.rail_contacts, *model.models, model.moving_forces,
+    layer_feature = [support] if isinstance(support, ElasticSupport) else []
+    model.features = [model.stepper, model.rail_contacts, *layer_feature, *model.models, model.moving_forces,
                       CarBodies([car for cars in model.cars for car in cars], model.stepper), *outputs_of(model)]
 
     def pre_step(mbs: exu.MainSystem, t: float) -> bool:
@@ -268,7 +278,9 @@ def _add_contacts(model: Model, pending: list) -> None:
                                    profile=getattr(model.wheel_rail, "profile", None),
                                    modal_node=bridge.modal_node if bridge is not None else None,
                                    track_node=track_node,
-                                   frame_node=bridge.frame_node if (bridge is not None and model.ground_motion is not None) else None)
+                                   frame_node=bridge.frame_node if (bridge is not None and model.ground_motion is not None) else None,
+                                   rail_nodes=model.support.rail_nodes())
+    model.support.attach(model.element.rail_offsets)
     model.rail_contacts.element = model.element
     i = 0
     for wr, points, car, train, ti, ci in pending:
@@ -400,6 +412,7 @@ def _prepenetrate(model: Model) -> None:
             delta = hertz_constant(v.wheel_radius) * wheel_load ** (2 / 3)
         else:
             delta = wheel_load / law.stiffness
+        delta += model.support.rail_sag(wheel_load)
         kind = kind_of(v.kind)
         for b in car.bodies:
             q[model.train.global_index(b.body, 2)] -= kind.static_settlement(v, b, delta)

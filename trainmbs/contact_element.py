@@ -23,12 +23,14 @@ class ContactElement:
     """Contacts on bodies of ``train`` (a :class:`TrainElement`): body index, local point [m] and
     law (``hertz`` flags, stiffness k (3) [N/m or N/m^1.5], damping c (3) [N·s/m]) per contact;
     ``basis`` the bridge's modal basis (None: no bridge) with ``modal_node``; ``track_node`` and
-    ``frame_node``: rigid nodes whose translations move the approach anchors and the deck."""
+    ``frame_node``: rigid nodes whose translations move the approach anchors and the deck;
+    ``rail_nodes``: (node, coordinates) of the track layers' rails the wheels act on."""
 
     def __init__(self, mbs: exu.MainSystem, train: TrainElement, body: np.ndarray, point: np.ndarray,
                  hertz: np.ndarray, k: np.ndarray, c: np.ndarray, basis=None, modal_node: int | None = None,
                  track_node: int | None = None, frame_node: int | None = None,
-                 creep: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None, profile=None) -> None:
+                 creep: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None, profile=None,
+                 rail_nodes: list[tuple[int, int]] = ()) -> None:
         self.mbs, self.train = mbs, train
         self.system = train.system          # the per-step state shared with the train element
         nb0 = train.n_bodies
@@ -98,12 +100,19 @@ class ContactElement:
             self.f0 = size
             nodes.append(frame_node)
             size += 7
+        # the rails of track layers (``trainmbs.elastic_track``): (node, coordinates) each
+        self.rail_offsets = []
+        for node, count in rail_nodes:
+            self.rail_offsets.append(size)
+            nodes.append(node)
+            size += count
         self.size = size
         # each contact's rail columns (−1: unused) and weights, set per step by the placement
-        # (``contact_kernel.place_contacts``): the modes and the frame on the deck, the track body
-        # off it — where every contact starts
-        self.rc = np.full((n, self.nm + 3), -1, np.int64)
-        self.rw = np.zeros((n, 3, self.nm + 3))
+        # (``contact_kernel.place_contacts``, ``place_on_layers``): the modes and the frame on the
+        # deck, the track body off it — where every contact starts — or a rail element's ten
+        width = max(self.nm + 3, 10 if rail_nodes else 0)
+        self.rc = np.full((n, width), -1, np.int64)
+        self.rw = np.zeros((n, 3, width))
         if self.t0 >= 0:
             self.rc[:, self.nm:] = self.t0 + np.arange(3)
             self.rw[:, np.arange(3), self.nm + np.arange(3)] = 1.0
@@ -111,7 +120,7 @@ class ContactElement:
         self._R, self._G = np.zeros((nbs, 3, 3)), np.zeros((nbs, 3, 3))
         self._X, self._V, self._W = np.zeros((nbs, 3)), np.zeros((nbs, 3)), np.zeros((nbs, 3))
         self._f = np.zeros(size)
-        cap = n * (2 * 6 + self.nm + 3) ** 2 + ncw * 6 * 9 + 16
+        cap = n * (2 * 6 + width) ** 2 + ncw * 6 * 9 + 16
         self._rows, self._cols, self._vals = np.zeros(cap, np.int64), np.zeros(cap, np.int64), np.zeros(cap)
         self.object = None
         if not n and not ncw:

@@ -17,6 +17,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from bridges.track_layer import rail_weights
+
 from .creep_kernel import wheelset_creep
 from .profile_kernel import _law as profile_law
 from .element_kernel import apply_force, body_states, point_jacobian, point_state
@@ -247,6 +249,43 @@ def place_contacts(s, sdot, line, seg, x0, x1, first, deck, anchor, rest, radius
         off[i, 2] = radius[i] + r[i]
         conv[i, 0] = sdot[i] * (slope_y + dry[i])
         conv[i, 1] = sdot[i] * (slope_z + dr[i])
+
+
+@nb.njit(cache=True)
+def place_on_layers(s, sdot, layer, rail, x0, le, nn, r0, qoff, head, qr, dr, dry, rc, rw, conv):
+    """The rail points of contacts on a track layer (``layer[i]`` ≥ 0; ``trainmbs.elastic_track``) at
+    positions s [m]: the ten coordinates of rail ``rail[i]``'s element under the wheel (from the
+    element's offset ``r0`` of its layer in the contact element) with the Hermite weights of (lateral at
+    the rail top v − h·θx, vertical w), replacing the deck's or the approach's columns; the convective
+    rates ṡ·(∂u/∂s + r′) with the rail's slope from its coordinates ``qr`` at the step start (layer L's
+    from ``qoff[L]``). Layer L: start x0 [m], element length le [m], nn nodes per rail, head height [m]."""
+    W = np.zeros((3, 10))
+    dW = np.zeros((3, 10))
+    for i in range(s.shape[0]):
+        L = layer[i]
+        if L < 0:
+            continue
+        h = le[L]
+        xl = (s[i] - x0[L]) / h
+        e = min(max(int(np.floor(xl)), 0), nn[L] - 2)
+        xi = min(max(xl - e, 0.0), 1.0)
+        rail_weights(xi, h, W, dW)
+        j0 = 5 * (rail[i] * nn[L] + e)
+        sy = 0.0
+        sz = 0.0
+        for c in range(rc.shape[1]):
+            rc[i, c] = -1
+            for k in range(3):
+                rw[i, k, c] = 0.0
+        for c in range(10):
+            rc[i, c] = r0[L] + j0 + c
+            rw[i, 1, c] = W[0, c] - head[L] * W[2, c]
+            rw[i, 2, c] = W[1, c]
+            qv = qr[qoff[L] + j0 + c]
+            sy += (dW[0, c] - head[L] * dW[2, c]) * qv
+            sz += dW[1, c] * qv
+        conv[i, 0] = sdot[i] * (sy + dry[i])
+        conv[i, 1] = sdot[i] * (sz + dr[i])
 
 
 @nb.njit(cache=True)

@@ -4,8 +4,8 @@
 body (a contact's rail point is the deck's material point under it, its modes interpolated there:
 ``trainmbs.contact_kernel``) and to the approach ground (the track body, which an earthquake drive
 moves). The contacts ask the support which rail lines run over the bridge and, every step, the
-deck's modal state for the convective rates ṡ·∂u/∂s of the moving rail points. An elastic track
-layer (rails on pads, sleepers and ballast) replaces this class.
+deck's modal state for the convective rates ṡ·∂u/∂s of the moving rail points. The elastic track
+layer (rails on pads, sleepers and ballast: ``trainmbs.elastic_track.ElasticSupport``) extends it.
 """
 from __future__ import annotations
 
@@ -32,6 +32,22 @@ class TrackSupport(Protocol):
 
     def modal_state(self, static: bool) -> np.ndarray:
         """The deck's modal coordinates at the step start (zeros in static solutions)."""
+
+    def rail_nodes(self) -> list[tuple[int, int]]:
+        """(node, coordinates) of flexible rails the contacts act on (none for rigid rails)."""
+
+    def attach(self, offsets: list[int]) -> None:
+        """The offsets of :meth:`rail_nodes` in the contact element."""
+
+    def place(self, element, contacts: list, s: np.ndarray, sdot: np.ndarray, dr: np.ndarray, dry: np.ndarray,
+              static: bool) -> None:
+        """After the rigid placement: put contacts that stand on flexible rails onto them."""
+
+    def finish(self) -> None:
+        """After the solve."""
+
+    def rail_sag(self, wheel_load: float) -> float:
+        """Static rail deflection [m] under one wheel load [N] (starting the static solution near it)."""
 
 
 class RigidSupport:
@@ -61,3 +77,21 @@ class RigidSupport:
             return np.zeros(n)
         i0 = self._modal_index
         return self.system.q()[i0:i0 + n]
+
+    def rail_nodes(self) -> list[tuple[int, int]]:
+        """Rigid rails: no rail coordinates."""
+        return []
+
+    def attach(self, offsets: list[int]) -> None:
+        """Rigid rails: nothing to attach."""
+
+    def place(self, element, contacts: list, s: np.ndarray, sdot: np.ndarray, dr: np.ndarray, dry: np.ndarray,
+              static: bool) -> None:
+        """Rigid rails: the rigid placement stands."""
+
+    def finish(self) -> None:
+        """Rigid rails: nothing recorded."""
+
+    def rail_sag(self, wheel_load: float) -> float:
+        """Rigid rails do not deflect."""
+        return 0.0
