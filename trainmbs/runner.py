@@ -7,6 +7,8 @@ The CLI is a thin layer over these functions, so everything it does is available
 """
 from __future__ import annotations
 
+import dataclasses
+
 import json
 import os
 import time
@@ -246,6 +248,7 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
 
     from . import comfort  # noqa: F401  (scipy.signal, ~2 s: loaded now, not inside the first flush's timing)
     from .assembly import build_model, static_equilibrium
+    from .elastic_track import LayerRun
     from .metrics import analyse
     from .recording import FrameReader, build_scene
     from .simulation import simulate
@@ -255,6 +258,9 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
 
     sc, base = _prepare(scenario, base)
     trains = sc.make_trains(base)                     # all input checked before any FE work
+    layer_params = sc.track.params(base) if sc.track.elastic else None
+    if layer_params is not None:                     # the layer's rails and sleepers leave the deck's mass
+        sc = dataclasses.replace(sc, bridge=sc.track.bridge(sc.bridge, layer_params, len({t.track for t in trains})))
     drive = sc.earthquake.drive(trains, sc.solver.step, base)
     end = sc.run.duration or _auto_duration(sc, trains, drive)
     profiles = track_profiles(sc.irregularity, trains, end, base)
@@ -268,7 +274,8 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
     supports = sc.earthquake.support_drives(drive, [s.x for s in basis.supports], sc.solver.step, base)
     model = build_model(trains, basis, irregularity=IrregularityHook(profiles) if profiles else None,
                         tread=sc.run.tread, spin=sc.run.spin, lateral=sc.run.lateral, ground_motion=drive,
-                        support_drives=supports)
+                        support_drives=supports,
+                        layer=LayerRun(layer_params, end, sc.track.margin, sc.track.points) if layer_params else None)
     t1 = time.perf_counter()
     try:
         static_equilibrium(model)

@@ -29,6 +29,7 @@ from irregularities.config import IrregularityConfig
 from .consist import ProfileKind, SpeedProfile, Train, consist_cars
 from .earthquake import EarthquakeConfig
 from .solver_settings import MovingLoadSolver, SolverSettings
+from .track_settings import TrackSettings
 from .contact_models import MODELS
 from .vehicle_types import Tread, load_vehicle
 
@@ -193,6 +194,7 @@ class Scenario:
     moving_load: MovingLoadRun = dataclasses.field(default_factory=MovingLoadRun)
     sweep: SweepRun = dataclasses.field(default_factory=SweepRun)
     output: Output = dataclasses.field(default_factory=Output)
+    track: TrackSettings = dataclasses.field(default_factory=TrackSettings)
 
     def __post_init__(self) -> None:
         for i, (x, y) in enumerate(self.output.points):

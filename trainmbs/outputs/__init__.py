@@ -16,6 +16,11 @@ if TYPE_CHECKING:
 #: the registry: output name → "module:Class" in this package
 OUTPUTS: dict[str, str] = {
     "bogie_acceleration": "bogie_acceleration:BogieAcceleration",
+    "rail_displacement": "track_layer:RailDisplacement",
+    "rail_acceleration": "track_layer:RailAcceleration",
+    "sleeper_acceleration": "track_layer:SleeperAcceleration",
+    "pad_force": "track_layer:PadForce",
+    "ballast_force": "track_layer:BallastForce",
 }
 
 

@@ -1,0 +1,153 @@
+"""Trains on the track layer (trainmbs.elastic_track): the coupled Exudyn model against Zimmermann's
+beam on elastic supports (a car standing on the rails), the stiff-layer limit against the rigidly
+attached rails, and the [track] scenario section's input checks."""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from bridges import BridgeDefinition, Damping, ModeSelection, Section
+from bridges.base.errors import DefinitionError
+from bridges.beam_model import build_beam_basis
+from bridges.track_layer import SpringSet, load_track_layer
+from trainmbs.assembly import build_model, static_equilibrium
+from trainmbs.consist import SpeedProfile, Train
+from trainmbs.elastic_track import LayerRun
+from trainmbs.scenario import scenario_from_mapping
+from trainmbs.simulation import simulate
+from trainmbs.solver_settings import SolverSettings
+from trainmbs.track_settings import TrackSettings, layer_mass_per_length
+from trainmbs.vehicle_kinds import GRAVITY
+from trainmbs.vehicle_types import load_vehicle
+
+
+def _zimmermann(p):
+    """Zimmermann's continuous beam for the layer's discrete supports: k = k_seat/a [N/m²] with the pad
+    and the ballast of a rail seat in series, β [1/m], and the influence line η(x) [m/N]."""
+    a, EI = p.sleeper_spacing, p.rail.E * p.rail.Iy
+    k = 1.0 / (1.0 / p.pad.k_vertical + 1.0 / p.ballast.k_vertical) / a
+    beta = (k / (4 * EI)) ** 0.25
+
+    def eta(x):
+        s = np.abs(x)
+        return beta / (2 * k) * np.exp(-beta * s) * (np.cos(beta * s) + np.sin(beta * s))
+    return k, beta, eta
+
+
+def test_a_standing_car_deflects_the_rails_as_zimmermanns_beam():
+    """An ICE3 trailer standing on the ballasted layer (no bridge): its wheel loads carry its weight
+    (1e-6, static equilibrium), and the rail deflection under every wheel — read from the Exudyn rail
+    coordinates at the contact points — equals the superposition Σ_j Q_j η(x_i − x_j) of Zimmermann's
+    influence line over the wheels on that rail plus the layer's self-weight sag, within 3 % (the continuous model of the 0.55 m
+    supports differs from the discrete one by ~0.1 % under a sleeper and ~2 % mid-bay, where the
+    wheels stand at arbitrary positions; test_track_layer checks the FE rail against it at 2 %).
+    A wrong sign, weight or rail column is off by the whole deflection."""
+    p = load_track_layer("ballasted_UIC60", elements_per_bay=1)
+    car = load_vehicle("ICE3-TRAILER")
+    train = Train("t", (car,), 0, 1, 0.0, SpeedProfile(speed=0.0))
+    model = build_model([train], None, layer=LayerRun(p, 0.1))
+    static_equilibrium(model)
+    el = model.element
+    el.evaluate()
+    Q = -el.force[:, 2]
+    assert Q.sum() == pytest.approx(car.total_mass * GRAVITY, rel=1e-6)
+    layer = model.support.layers[0]
+    q = model.support.system.q()
+    i0 = model.mbs.GetNodeODE2Index(layer.rail_node)
+    qr = q[i0:i0 + layer.n_rail]
+    s = model.rail_contacts.positions(0.0)
+    rails = np.array([c.rail for c in model.contacts])
+    k, _, eta = _zimmermann(p)
+    # the layer's own weight: the rail's ρA g through pad and ballast in series (k per metre), each
+    # sleeper's half weight on the ballast spring of its rail seat alone
+    sag = p.rail.mass_per_length * GRAVITY / k + p.sleeper.mass * GRAVITY / 2 / p.ballast.k_vertical
+    for i in range(len(s)):
+        idx, W = layer.layer.rail_point(int(rails[i]), float(s[i]))
+        w = W[1] @ qr[idx]
+        same = rails == rails[i]
+        ref = -np.sum(Q[same] * eta(s[i] - s[same])) - sag
+        assert w == pytest.approx(ref, rel=0.03), (i, w, ref)
+        assert w < -0.3e-3                                    # the rail does deflect (≈ 0.9 mm)
+
+
+def _span(superimposed: float):
+    return build_beam_basis(BridgeDefinition(spans=(20.0,), section=Section(shape="box", width=5.0, height=1.5),
+                                             superimposed_mass=superimposed, modes=ModeSelection(count=4),
+                                             damping=Damping(kind="modal", ratio=0.01)))
+
+
+@pytest.mark.slow
+def test_a_stiff_layer_converges_to_the_rigidly_attached_rails():
+    """An ICE3 trailer at 180 km/h over a 20 m span: with pads and ballast 100× stiffer than the
+    library's (static rail deflection ~10 µm against the deck's ~1 mm), the deck's midspan deflection
+    and the wheel loads equal those of the rigidly attached rails within 1 % of their peaks, the deck
+    carrying the same mass (the layer's rails and sleepers taken off its superimposed mass). The soft
+    library layer does differ (its wheel loads by > 1 %), so the test can tell them apart."""
+    p0 = load_track_layer("ballasted_UIC60", elements_per_bay=1)
+    stiff = dataclasses.replace(
+        p0, pad=dataclasses.replace(p0.pad, k_vertical=100 * p0.pad.k_vertical, k_lateral=100 * p0.pad.k_lateral,
+                                    k_roll=100 * p0.pad.k_roll),
+        ballast=dataclasses.replace(p0.ballast, k_vertical=100 * p0.ballast.k_vertical,
+                                    k_lateral=100 * p0.ballast.k_lateral))
+    m_sup = 3000.0
+    v = 50.0
+    car = load_vehicle("ICE3-TRAILER")
+
+    def run(layer):
+        train = Train("t", (car,), 0, 1, -1.0, SpeedProfile(speed=v))
+        T = (22.0 + train.length) / v
+        basis = _span(m_sup - (layer_mass_per_length(layer) if layer is not None else 0.0))
+        model = build_model([train], basis, layer=LayerRun(layer, T) if layer is not None else None)
+        static_equilibrium(model)
+        raw = simulate(model, T, SolverSettings())
+        assert raw.status == "completed"
+        return raw, basis
+
+    rigid, basis_r = run(None)
+    layer, basis_l = run(stiff)
+    soft, _ = run(p0)
+    n = min(len(rigid.t), len(layer.t))
+    Qr, Ql, Qs = rigid.Q[:n], layer.Q[:n], soft.Q[:n]
+    scale = np.max(np.abs(Qr))
+    assert np.max(np.abs(Ql - Qr)) < 0.01 * scale, np.max(np.abs(Ql - Qr)) / scale
+    assert np.max(np.abs(Qs - Qr)) > 0.01 * scale                  # the soft layer is told apart
+    # deck midspan deflection from the modal coordinates (same mode shapes to 0.1 %: same total mass)
+    ur = rigid.q[:n] @ _mid_shape(basis_r)
+    ul = layer.q[:n] @ _mid_shape(basis_l)
+    assert np.max(np.abs(ul - ur)) < 0.01 * np.max(np.abs(ur)), np.max(np.abs(ul - ur)) / np.max(np.abs(ur))
+
+
+def _mid_shape(basis) -> np.ndarray:
+    """Vertical mode values at the deck point nearest midspan (x = 10 m) on the axis of the rail lines."""
+    pts = np.asarray(basis.points).reshape(-1, 3)
+    shapes = np.asarray(basis.shapes).reshape(-1, 3, basis.n_modes)
+    line = basis.rail_line(0, 0)
+    idx = line.point_indices()
+    j = idx[np.argmin(np.abs(pts[idx, 0] - 10.0))]
+    return shapes[j, 2]
+
+
+def test_track_section_checks_its_input(tmp_path):
+    """[track]: an unknown layer names track.layer and the library's names; a fractional element
+    count names track.elements_per_bay; a deck without room for the layer's mass names
+    bridge.superimposed_mass with the needed figure; a missing library names track.library."""
+    with pytest.raises(DefinitionError, match=r"track\.layer.*ballasted_UIC60"):
+        TrackSettings(layer="nope").params()
+    with pytest.raises(DefinitionError, match=r"track\.elements_per_bay"):
+        scenario_from_mapping({"track": {"layer": "ballasted_UIC60", "elements_per_bay": 1.5}})
+    with pytest.raises(DefinitionError, match=r"track\.margin"):
+        scenario_from_mapping({"track": {"layer": "ballasted_UIC60", "margin": 1.0}})
+    with pytest.raises(DefinitionError, match=r"track\.library"):
+        TrackSettings(layer="ballasted_UIC60", library=str(tmp_path / "none.toml")).params()
+    ts = TrackSettings(layer="ballasted_UIC60")
+    p = ts.params()
+    need = layer_mass_per_length(p)
+    assert need == pytest.approx(2 * 60.21 + 340.0 / 0.55, rel=1e-3)       # rails 60.21 kg/m, sleepers 340 kg / 0.55 m
+    with pytest.raises(DefinitionError, match=r"bridge\.superimposed_mass.*>= 739"):
+        ts.bridge(BridgeDefinition(spans=(20.0,), superimposed_mass=500.0), p, 1)
+    b = ts.bridge(BridgeDefinition(spans=(20.0,), superimposed_mass=4000.0), p, 1)
+    assert b.superimposed_mass == pytest.approx(4000.0 - need)
+    assert TrackSettings(layer="ballasted_UIC60", deduct_mass=False).bridge(b, p, 1) is b
+    assert isinstance(p.pad, SpringSet)
