@@ -84,12 +84,12 @@ def _forbid(element: Any, kind: str, names: tuple[str, ...]) -> None:
     """Raise if one of the fields ``names`` is set on an element of type ``kind``."""
     for name in names:
         if getattr(element, name) is not None:
-            raise DefinitionError(name, f"is not used by a {kind}", f"leave {name!r} out of a {kind}")
+            raise DefinitionError(name, f"is not used by type {kind!r}", f"leave {name!r} out")
 
 
 def _require(element: Any, kind: str, name: str) -> None:
     if getattr(element, name) is None:
-        raise DefinitionError(name, f"is required for a {kind}")
+        raise DefinitionError(name, f"is required for type {kind!r}")
 
 
 @dataclass(frozen=True)
@@ -163,7 +163,7 @@ class VerticalElement:
             _require(self, "grade", "slope")
             _forbid(self, "grade", ("radius",))
         else:
-            _forbid(self, "vertical curve", ("slope",))
+            _forbid(self, "curve", ("slope",))
             if (self.length is None) == (self.radius is None):
                 raise DefinitionError("radius", "a vertical curve needs exactly one of radius and length",
                                       f"radius >= {MIN_VERTICAL_RADIUS:g} m or length > 0 m")
@@ -346,8 +346,8 @@ class Alignment:
     def cant_gradient(self, s: np.ndarray | float) -> np.ndarray:
         """Cant gradient du/ds [m/m] at s [m] (EN 13803 dD/ds; nonzero along clothoids only)."""
         table = self._horizontal
-        i, sigma = table.locate(np.atleast_1d(np.asarray(s, float)))
-        return table.values["dc"][i] + 0.0 * sigma
+        i, _ = table.locate(np.atleast_1d(np.asarray(s, float)))
+        return table.values["dc"][i]
 
     def roll(self, s: np.ndarray | float) -> np.ndarray:
         """Bank angle φ = asin(u/base) [rad] at s [m], positive banking to the left."""
