@@ -78,50 +78,68 @@ def _span(superimposed: float):
                                              damping=Damping(kind="modal", ratio=0.01)))
 
 
+def _mid_shape(basis) -> np.ndarray:
+    """Vertical mode values at the deck's rail-line point nearest midspan (x = 10 m)."""
+    pts = np.asarray(basis.points).reshape(-1, 3)
+    shapes = np.asarray(basis.shapes).reshape(-1, 3, basis.n_modes)
+    idx = basis.rail_line(0, 0).point_indices()
+    return shapes[idx[np.argmin(np.abs(pts[idx, 0] - 10.0))], 2]
+
+
+def _stiff(p, spacing: float, factor: float):
+    """``p`` on supports every ``spacing`` [m], pads and ballast ``factor`` × stiffer per metre of track,
+    the same damping and sleeper mass per metre."""
+    r = spacing / p.sleeper_spacing
+
+    def springs(ss):
+        return dataclasses.replace(ss, **{k: getattr(ss, k) * r * (factor if k.startswith("k") else 1.0)
+                                          for k in ("k_vertical", "k_lateral", "k_roll", "c_vertical", "c_lateral",
+                                                    "c_roll")})
+    return dataclasses.replace(p, sleeper_spacing=spacing, pad=springs(p.pad), ballast=springs(p.ballast),
+                               sleeper=dataclasses.replace(p.sleeper, mass=p.sleeper.mass * r,
+                                                           roll_inertia=p.sleeper.roll_inertia * r))
+
+
 @pytest.mark.slow
 def test_a_stiff_layer_converges_to_the_rigidly_attached_rails():
-    """An ICE3 trailer at 180 km/h over a 20 m span: with pads and ballast 100× stiffer than the
-    library's and rails 30× stiffer in bending and torsion (with the library's rail the discrete supports'
-    stiffness still varies along a bay and excites the wheels at v/a: 9 % off), the wheel loads equal those
-    of the rigidly attached rails within 1.5 % of their peak away from the deck ends (rigid rails kink
-    there, which a rail on supports cannot), the deck carrying the same mass (the layer's rails and
-    sleepers taken off its superimposed mass).
-    The soft library layer does differ (its wheel loads by > 1.5 %), so the test can tell them apart."""
+    """An ICE3 trailer at 72 km/h over a 20 m span, the deck carrying the same mass in both runs (the
+    layer's rails and sleepers taken off its superimposed mass): on supports every 0.2 m with pads and
+    ballast 100× stiffer per metre than the library's, the deck's midspan deflection equals that of the
+    rigidly attached rails within 1 % of its peak (measured 0.75 %), and the wheel loads within 1 % of their
+    peak while no wheel is within 3 m after a deck end (measured 0.55 %). There the rigid rails kink with
+    the deck's end rotation, which a rail on supports rounds off: 3.3 % just after the far end, decaying in
+    the unsprung masses. (At the library's 0.55 m the supports' stiffness, periodic along a bay, still
+    excites the wheels at v/a by several %; stiffening the rails instead makes them carry part of the
+    deck's load to the ground, 6 % of the static deflection at 30× EI.) The library layer differs by more
+    than 1 %, so the test tells them apart."""
     p0 = load_track_layer("ballasted_UIC60", elements_per_bay=1)
-    stiff = dataclasses.replace(
-        p0, pad=dataclasses.replace(p0.pad, k_vertical=100 * p0.pad.k_vertical, k_lateral=100 * p0.pad.k_lateral,
-                                    k_roll=100 * p0.pad.k_roll),
-        ballast=dataclasses.replace(p0.ballast, k_vertical=100 * p0.ballast.k_vertical,
-                                    k_lateral=100 * p0.ballast.k_lateral),
-        rail=dataclasses.replace(p0.rail, Iy=30 * p0.rail.Iy, Iz=30 * p0.rail.Iz, J=30 * p0.rail.J))
-    m_sup = 3000.0
-    v = 50.0
+    stiff = _stiff(p0, 0.2, 100.0)
+    v = 20.0
     car = load_vehicle("ICE3-TRAILER")
 
     def run(layer):
         train = Train("t", (car,), 0, 1, -1.0, SpeedProfile(speed=v))
         T = (22.0 + train.length) / v
-        basis = _span(m_sup - (layer_mass_per_length(layer) if layer is not None else 0.0))
+        basis = _span(3000.0 - (layer_mass_per_length(layer) if layer is not None else 0.0))
         model = build_model([train], basis, layer=LayerRun(layer, T) if layer is not None else None)
         static_equilibrium(model)
         raw = simulate(model, T, SolverSettings())
         assert raw.status == "completed"
-        return raw
+        u = raw.q @ _mid_shape(basis)
+        # from the state at t = 0: with the layer the deck also carries the rails' and sleepers' weight,
+        # which the rigid model leaves in the dead-load state its modes are measured from
+        return raw, u - u[0]
 
-    rigid = run(None)
-    layer = run(stiff)
-    soft = run(p0)
-    n = min(len(rigid.t), len(layer.t))
-    # the rigid rails kink where the deck ends (its end rotation), which the layer's rail rounds off: the
-    # wheel loads are compared while no wheel is within 5 m after an end (measured: 6.4 % 0.25 m after the
-    # far end, 2.4 % 3 m after it, 1.2 % 5 m after it — the kink's impulse decaying in the unsprung masses)
+    (rigid, ur), (layer, ul), (soft, us) = run(None), run(stiff), run(p0)
+    n = min(len(rigid.t), len(layer.t), len(soft.t))
+    assert np.max(np.abs(ul[:n] - ur[:n])) < 0.01 * np.max(np.abs(ur)), np.max(np.abs(ul[:n] - ur[:n])) / np.max(np.abs(ur))
     near = np.zeros(n, bool)
     for x_end in (0.0, 20.0):
-        near |= np.any((rigid.s[:n] > x_end - 0.5) & (rigid.s[:n] < x_end + 5.0), axis=1)
+        near |= np.any((rigid.s[:n] > x_end - 0.5) & (rigid.s[:n] < x_end + 3.0), axis=1)
     Qr, Ql, Qs = rigid.Q[:n][~near], layer.Q[:n][~near], soft.Q[:n][~near]
     scale = np.max(np.abs(Qr))
-    assert np.max(np.abs(Ql - Qr)) < 0.015 * scale, np.max(np.abs(Ql - Qr)) / scale
-    assert np.max(np.abs(Qs - Qr)) > 0.015 * scale                 # the soft layer is told apart
+    assert np.max(np.abs(Ql - Qr)) < 0.01 * scale, np.max(np.abs(Ql - Qr)) / scale
+    assert np.max(np.abs(Qs - Qr)) > 0.01 * scale                  # the library layer is told apart
 
 
 def test_track_section_checks_its_input(tmp_path):
