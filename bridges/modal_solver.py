@@ -36,10 +36,18 @@ def _filters(omega: float, zeta: float, dt: float) -> tuple[tuple, tuple, tuple]
 def filter_modes(basis: ModalBasis, forces: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """Modal displacements and accelerations from rest under modal forces ``forces`` (n × … × nt:
     mode first, samples dt [s] apart last; any runs in between), by each mode's exact recursion
-    (:func:`_filters`). One pass of the common denominator, then the two 3-tap numerators."""
+    (:func:`_filters`), for the eigenmodes of ``basis``."""
+    return filter_oscillators(basis.omega, basis.damping_ratios, forces, dt)
+
+
+def filter_oscillators(omega: np.ndarray, zeta: np.ndarray, forces: np.ndarray,
+                       dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`filter_modes` for mass-normalised modes of circular frequencies ``omega`` [rad/s] and
+    damping ratios ``zeta`` [-] (any modal model, not only a :class:`ModalBasis`). One pass of the
+    common denominator per mode, then the two 3-tap numerators."""
     q = np.empty_like(forces)
     qdd = np.empty_like(forces)
-    for i, (w, z) in enumerate(zip(basis.omega, basis.damping_ratios)):
+    for i, (w, z) in enumerate(zip(omega, zeta)):
         bq, ba, den = _filters(float(w), float(z), float(dt))
         state = lfilter([1.0], den, forces[i], axis=-1)
         for out, b in ((q[i], bq), (qdd[i], ba)):
