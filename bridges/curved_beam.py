@@ -1,0 +1,358 @@
+"""Horizontally curved girder: a circular arc of 3D frame elements, its modes and moving loads
+(Yang–Yau–Wu ch. 5; issue 17). Not yet a bridge family for train runs.
+
+The arc (radius R, arc length L) lies in the horizontal plane, starting at the origin heading +X and
+curving to the left (centre at (0, R, 0)). It is a polygon of straight two-node elements on the
+chords, each the project's interdependent Timoshenko element (:class:`bridges.beam_model.BeamElement`:
+cubic deflection, shear-locking-free, exact Euler–Bernoulli in the shear-rigid limit) rotated about
+the vertical into the chord direction. Every node's six DOFs are in its own tangent frame
+(t tangent, n horizontal normal towards the centre, z up): u_t, u_n, u_z, θ_t (torsion), θ_n
+(vertical bending rotation), θ_z (in-plane rotation), so the bearings act in the tangent frame and
+the chord-to-node rotation by ±Δθ/2 at each element end is what couples bending with torsion
+(vertical–torsional out of plane, radial–tangential in plane). The polygon converges to the curved
+beam as O(Δθ²) (measured in ``tests/test_curved_beam.py``).
+
+Sections are given by rigidities (EA, EIy, EIz, GJ, optional shear rigidities) and the mass per
+length and its polar moment; the consistent mass has no bending rotary inertia (Vlasov /
+Euler–Bernoulli curved-beam theory, Yang–Yau–Wu §5.2). Simply supported ends: u_n, u_z, θ_t held
+at both ends, u_t at the start only (a fixed and a guided bearing); bending rotations free.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .base.errors import DefinitionError
+from .base.schema import check, spec
+from .beam_model import GAUSS_W, GAUSS_XI, BeamElement, SectionProps
+from .definition import MAX_BEAM_ELEMENTS
+from .modal_solver import filter_oscillators
+
+SHEAR_RIGID_PHI = 1e-9
+"""Shear parameter Φ = 12EI/(GA_s h²) [-] used for a shear-rigid (GA_s = inf) section: the
+interdependent element is locking-free, so this is Euler–Bernoulli to 1e-9."""
+MAX_ELEMENT_ANGLE = 0.1
+"""Largest angle [rad] an element's chord may subtend (5.7°): the polygon's frequency error,
+O(Δθ²), is then below 0.1 % (measured in the tests)."""
+G = 9.81
+"""Gravity [m/s²] for :meth:`CurvedAxle.of_mass`."""
+
+# nodal DOF components in the tangent frame
+UT, UN, UZ, RT, RN, RZ = range(6)
+
+
+@dataclass(frozen=True)
+class CurvedSection:
+    """Girder section: axial EA [N], vertical bending EIy and lateral bending EIz [N·m²], torsion
+    GJ [N·m²], shear rigidities GAy (lateral), GAz (vertical) [N] (inf: shear-rigid), mass per
+    length ``mass`` [kg/m] and its polar moment ``polar_mass`` [kg·m²/m] about the girder axis.
+
+    Bounds: those of :class:`bridges.definition.Section` and ``Material`` multiplied (E ≤ 1.2e12 Pa,
+    A ≤ 3000 m², I ≤ 3e6 m⁴, ρ ≤ 25 000 kg/m³)."""
+
+    EA: float = spec(unit="N", gt=0, le=3.6e15)
+    EIy: float = spec(unit="N·m²", gt=0, le=3.6e18)
+    EIz: float = spec(unit="N·m²", gt=0, le=3.6e18)
+    GJ: float = spec(unit="N·m²", gt=0, le=3.6e18)
+    mass: float = spec(unit="kg/m", gt=0, le=7.5e7)
+    polar_mass: float = spec(unit="kg·m²/m", gt=0, le=1.5e11)
+    GAy: float = spec(math.inf, unit="N", gt=0, le=1e20, inf_ok=True)
+    GAz: float = spec(math.inf, unit="N", gt=0, le=1e20, inf_ok=True)
+
+    def __post_init__(self) -> None:
+        check(self)
+
+
+@dataclass(frozen=True)
+class CurvedGirder:
+    """A simply supported horizontally curved girder: ``radius`` R [m] of the arc, arc ``length``
+    L [m], ``section``, an even number of ``elements`` (≥ 4, a midspan node, each chord subtending
+    at most :data:`MAX_ELEMENT_ANGLE`), modal ``damping`` ratio [-] of every mode."""
+
+    radius: float = spec(unit="m", gt=0, le=1e8)
+    length: float = spec(unit="m", gt=0, le=5000)
+    section: CurvedSection
+    elements: int = spec(40, unit="", ge=4, le=MAX_BEAM_ELEMENTS)
+    damping: float = spec(0.0, unit="-", ge=0, lt=1)
+
+    def __post_init__(self) -> None:
+        check(self)
+        if not isinstance(self.section, CurvedSection):
+            raise DefinitionError("section", f"expected a CurvedSection, got {type(self.section).__name__}")
+        if isinstance(self.elements, bool) or not isinstance(self.elements, int) or self.elements % 2:
+            raise DefinitionError("elements", f"{self.elements!r} is not an even integer",
+                                  "an even integer >= 4 (a node at midspan)")
+        if self.angle >= 2 * math.pi:
+            raise DefinitionError("length", f"{self.length:g} m subtends {self.angle:.3g} rad at "
+                                  f"R = {self.radius:g} m: the arc overlaps itself",
+                                  f"< 2πR = {2 * math.pi * self.radius:g} m")
+        need = 2 * math.ceil(self.angle / MAX_ELEMENT_ANGLE / 2)
+        if self.elements < need:
+            raise DefinitionError("elements", f"{self.elements} elements on {self.angle:.3g} rad: each chord "
+                                  f"subtends {self.angle / self.elements:.3g} rad",
+                                  f">= {need} (at most {MAX_ELEMENT_ANGLE} rad per element)")
+
+    @property
+    def angle(self) -> float:
+        """Subtended angle θ0 = L/R [rad]."""
+        return self.length / self.radius
+
+
+def _rot_z(a: float) -> np.ndarray:
+    """Rotation by ``a`` [rad] about z (3 × 3)."""
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _element_props(sec: CurvedSection, chord: float) -> SectionProps:
+    """The section as :class:`SectionProps` in rigidity units (E = G = 1, so A = EA, Iy = EIy, …,
+    J = GJ, shear areas = GA): :meth:`BeamElement.stiffness` uses only these products. A
+    shear-rigid direction gets Φ = :data:`SHEAR_RIGID_PHI`."""
+    ga_y = sec.GAy if math.isfinite(sec.GAy) else 12 * sec.EIz / (SHEAR_RIGID_PHI * chord**2)
+    ga_z = sec.GAz if math.isfinite(sec.GAz) else 12 * sec.EIy / (SHEAR_RIGID_PHI * chord**2)
+    return SectionProps(E=1.0, G=1.0, A=sec.EA, Iy=sec.EIy, Iz=sec.EIz, J=sec.GJ, Ay=ga_y, Az=ga_z,
+                        rho=0.0, ms=0.0, zs=0.0, ws=0.0)
+
+
+def _element_mass(el: BeamElement, sec: CurvedSection) -> np.ndarray:
+    """Consistent mass (12 × 12) [kg, kg·m²] of translations (mass) and torsion (polar_mass), no
+    bending rotary inertia, from the element's own interpolation (4 Gauss points: exact)."""
+    n = el.centre_field(GAUSS_XI)
+    dens = np.array([sec.mass, sec.mass, sec.mass, sec.polar_mass, 0.0, 0.0])
+    return el.length * np.einsum("g,gij,i,gik->jk", GAUSS_W, n, dens, n)
+
+
+@dataclass
+class CurvedBeamModel:
+    """Assembled arc: node arc positions ``s`` [m], K [N/m …] and M [kg …] (sparse, DOFs in the
+    nodes' tangent frames), held DOFs ``fixed``, the (common) element and its 12 × 12 transform
+    ``T`` from nodal to element DOFs."""
+
+    girder: CurvedGirder
+    s: np.ndarray
+    K: sp.csr_matrix
+    M: sp.csr_matrix
+    fixed: np.ndarray
+    element: BeamElement
+    T: np.ndarray
+
+    @classmethod
+    def assemble(cls, girder: CurvedGirder) -> "CurvedBeamModel":
+        """Mesh the arc into ``girder.elements`` equal chords and assemble K and M."""
+        ne, R = girder.elements, girder.radius
+        dth = girder.angle / ne
+        chord = 2 * R * math.sin(dth / 2)
+        el = BeamElement(chord, _element_props(girder.section, chord))
+        qa, qb = _rot_z(-dth / 2), _rot_z(dth / 2)
+        T = np.zeros((12, 12))
+        for i, q in enumerate((qa, qa, qb, qb)):
+            T[3 * i: 3 * i + 3, 3 * i: 3 * i + 3] = q
+        ke = T.T @ el.stiffness() @ T
+        me = T.T @ _element_mass(el, girder.section) @ T
+        dofs = np.array([np.r_[6 * e: 6 * e + 12] for e in range(ne)])
+        rows, cols = np.repeat(dofs, 12, axis=1).ravel(), np.tile(dofs, (1, 12)).ravel()
+        n = 6 * (ne + 1)
+        K = sp.coo_matrix((np.tile(ke.ravel(), ne), (rows, cols)), shape=(n, n)).tocsr()
+        M = sp.coo_matrix((np.tile(me.ravel(), ne), (rows, cols)), shape=(n, n)).tocsr()
+        last = 6 * ne
+        fixed = np.array([UT, UN, UZ, RT, last + UN, last + UZ, last + RT])
+        return cls(girder, np.linspace(0.0, girder.length, ne + 1), K, M, fixed, el, T)
+
+    @property
+    def ndof(self) -> int:
+        """Number of DOFs (6 per node)."""
+        return self.K.shape[0]
+
+    @property
+    def free(self) -> np.ndarray:
+        """Unconstrained DOFs."""
+        return np.setdiff1d(np.arange(self.ndof), self.fixed)
+
+    @property
+    def mid_node(self) -> int:
+        """The midspan node."""
+        return self.girder.elements // 2
+
+    def position(self, s: np.ndarray | float) -> np.ndarray:
+        """Points (m × 3) [m] of the girder axis at arc positions s [m]."""
+        th = np.atleast_1d(np.asarray(s, float)) / self.girder.radius
+        R = self.girder.radius
+        return np.column_stack([R * np.sin(th), R * (1 - np.cos(th)), np.zeros_like(th)])
+
+    def load_vectors(self, s: np.ndarray, loads: np.ndarray) -> np.ndarray:
+        """Consistent nodal loads (ndof × m) of point loads on the girder axis at arc positions s
+        (m) [m]: ``loads`` (m × 6) forces [N] and moments [N·m] in the tangent frame at s (t, n, z);
+        zero for positions off the girder. Each is rotated into its element's chord frame and
+        spread by the element's shape functions."""
+        s = np.asarray(s, float)
+        g, ne = self.girder, self.girder.elements
+        on = (s >= 0.0) & (s <= g.length)
+        h = g.length / ne
+        e = np.clip(np.floor(s / h).astype(int), 0, ne - 1)
+        xi = np.clip(s / h - e, 0.0, 1.0)
+        # tangent frame at s → chord frame of its element: rotation by (ξ − ½)Δθ about z
+        a = (xi - 0.5) * g.angle / ne
+        c, sn = np.cos(a), np.sin(a)
+        local = np.empty_like(loads, dtype=float)
+        for k in (0, 3):
+            local[:, k] = c * loads[:, k] - sn * loads[:, k + 1]
+            local[:, k + 1] = sn * loads[:, k] + c * loads[:, k + 1]
+            local[:, k + 2] = loads[:, k + 2]
+        nmat = self.element.centre_field(xi)                      # m × 6 × 12 (element DOFs)
+        fe = np.einsum("mij,mi->mj", nmat, local * on[:, None]) @ self.T   # nodal-frame DOFs
+        out = np.zeros((self.ndof, len(s)))
+        idx = 6 * e[:, None] + np.arange(12)
+        np.add.at(out, (idx, np.broadcast_to(np.arange(len(s))[:, None], idx.shape)), fe)
+        return out
+
+
+MODE_TYPES = ("out-of-plane vertical", "out-of-plane torsional", "in-plane radial", "in-plane tangential")
+
+
+@dataclass(frozen=True)
+class CurvedModes:
+    """Support-fixed modes of a :class:`CurvedBeamModel`: ``frequencies`` [Hz], mass-normalised
+    ``shapes`` (ndof × n) [1/√kg …] with zeros at the held DOFs, and a type per mode
+    (:data:`MODE_TYPES`)."""
+
+    frequencies: np.ndarray
+    shapes: np.ndarray
+    types: tuple[str, ...]
+
+    @property
+    def omega(self) -> np.ndarray:
+        """Circular frequencies [rad/s]."""
+        return 2 * np.pi * self.frequencies
+
+
+def mode_type(model: CurvedBeamModel, shape: np.ndarray) -> str:
+    """The dominant kinetic-energy share of a mode: out of plane (u_z, θ_t) or in plane (u_t,
+    u_n), and within each the larger of vertical vs torsional or radial vs tangential."""
+    sec = model.girder.section
+    nodal = shape.reshape(-1, 6) ** 2
+    vert, tors = sec.mass * nodal[:, UZ].sum(), sec.polar_mass * nodal[:, RT].sum()
+    rad, tang = sec.mass * nodal[:, UN].sum(), sec.mass * nodal[:, UT].sum()
+    if vert + tors >= rad + tang:
+        return MODE_TYPES[0] if vert >= tors else MODE_TYPES[1]
+    return MODE_TYPES[2] if rad >= tang else MODE_TYPES[3]
+
+
+def curved_modes(model: CurvedBeamModel, count: int) -> CurvedModes:
+    """The ``count`` lowest modes (scipy.sparse.linalg.eigsh, shift-invert about 0)."""
+    free = model.free
+    if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count < len(free):
+        raise DefinitionError("count", f"{count!r} modes requested, the mesh has {len(free)} free DOFs",
+                              f"an integer 1 … {len(free) - 1}")
+    kff = model.K[free][:, free].tocsc()
+    mff = model.M[free][:, free].tocsc()
+    w2, v = spla.eigsh(kff, k=count, M=mff, sigma=0.0, which="LM")
+    order = np.argsort(w2)
+    w2, v = w2[order], v[:, order]
+    v /= np.sqrt(np.einsum("im,im->m", v, mff @ v))
+    shapes = np.zeros((model.ndof, count))
+    shapes[free] = v
+    freqs = np.sqrt(np.maximum(w2, 0.0)) / (2 * np.pi)
+    return CurvedModes(freqs, shapes, tuple(mode_type(model, shapes[:, i]) for i in range(count)))
+
+
+@dataclass(frozen=True)
+class CurvedAxle:
+    """A moving load on the curved girder: vertical force ``vertical`` P [N] (downward positive),
+    radial force ``radial`` F [N] (outward positive: the centrifugal force m v²/R), applied at
+    ``eccentricity`` e [m] outward of the girder axis (P) and ``height`` h [m] above it (F), so the
+    torsional moment about the tangent is P·e + F·h; ``offset`` [m] behind the first axle."""
+
+    vertical: float = spec(0.0, unit="N", ge=-1e9, le=1e9)
+    radial: float = spec(0.0, unit="N", ge=-1e9, le=1e9)
+    eccentricity: float = spec(0.0, unit="m", ge=-50, le=50)
+    height: float = spec(0.0, unit="m", ge=-30, le=30)
+    offset: float = spec(0.0, unit="m", ge=0, le=1e4)
+
+    def __post_init__(self) -> None:
+        check(self)
+
+    @classmethod
+    def of_mass(cls, mass: float, speed: float, radius: float, eccentricity: float = 0.0,
+                height: float = 0.0, offset: float = 0.0) -> "CurvedAxle":
+        """An axle of ``mass`` [kg] at ``speed`` [m/s] on a curve of ``radius`` [m]: P = m g,
+        F = m v²/R (Yang–Yau–Wu §5.3)."""
+        return cls(mass * G, mass * speed**2 / radius, eccentricity, height, offset)
+
+    def tangent_loads(self) -> np.ndarray:
+        """Forces and moments (6) in the tangent frame (t, n towards the centre, z up)."""
+        return np.array([0.0, -self.radial, -self.vertical,
+                         self.vertical * self.eccentricity + self.radial * self.height, 0.0, 0.0])
+
+
+RESPONSES = ("vertical", "radial", "torsion")
+"""Midspan responses: vertical deflection u_z [m] (up positive), radial deflection [m] (outward
+positive) and torsion angle θ_t [rad] (outer edge down positive)."""
+
+
+@dataclass(frozen=True)
+class CurvedMovingResult:
+    """Histories at times ``t`` [s] of the midspan :data:`RESPONSES` by modal superposition with
+    the mode-acceleration correction (``dynamic``, nt × 3) and from the full FE static solution with the loads at the same
+    positions (``static``, nt × 3), and the modal coordinates ``q`` (nt × n)."""
+
+    t: np.ndarray
+    dynamic: np.ndarray
+    static: np.ndarray
+    q: np.ndarray
+
+    def peak(self, name: str, static: bool = False) -> float:
+        """Largest |value| of response ``name`` [m or rad]."""
+        h = self.static if static else self.dynamic
+        return float(np.max(np.abs(h[:, RESPONSES.index(name)])))
+
+    def amplification(self, name: str) -> float:
+        """Peak dynamic amplification [-]: peak dynamic over peak static |value| of ``name``."""
+        return self.peak(name) / self.peak(name, static=True)
+
+
+def _midspan_rows(model: CurvedBeamModel) -> np.ndarray:
+    """Rows (3 × ndof) giving the midspan :data:`RESPONSES` from the DOFs."""
+    out = np.zeros((3, model.ndof))
+    base = 6 * model.mid_node
+    out[0, base + UZ], out[1, base + UN], out[2, base + RT] = 1.0, -1.0, 1.0
+    return out
+
+
+def curved_moving_loads(model: CurvedBeamModel, modes: CurvedModes, axles: Sequence[CurvedAxle],
+                        speed: float, dt: float, tail: float = 0.0) -> CurvedMovingResult:
+    """Response to ``axles`` crossing at ``speed`` [m/s] (first axle at s = 0 at t = 0) until the
+    last has left plus ``tail`` [s], sampled every ``dt`` [s]: each mode's exact recursion for
+    forcing linear between samples (:func:`bridges.modal_solver.filter_oscillators`, the modal
+    path's integrator), damping ratio ``girder.damping``; responses by mode acceleration on the
+    full FE static solution."""
+    if not axles:
+        raise DefinitionError("axles", "no axles", "at least one CurvedAxle")
+    for name, value in (("speed", speed), ("dt", dt)):
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            raise DefinitionError(name, f"{value!r}", "> 0")
+    if not (math.isfinite(tail) and tail >= 0):
+        raise DefinitionError("tail", f"{tail!r}", ">= 0 s")
+    length = model.girder.length
+    t_end = (length + max(a.offset for a in axles)) / speed + tail
+    t = np.arange(int(math.ceil(t_end / dt)) + 1) * dt
+    f = np.zeros((model.ndof, len(t)))
+    for a in axles:
+        s = speed * t - a.offset
+        f += model.load_vectors(s, np.tile(a.tangent_loads(), (len(t), 1)))
+    forces = modes.shapes.T @ f                                       # n × nt
+    zeta = np.full(len(modes.frequencies), model.girder.damping)
+    q, _ = filter_oscillators(modes.omega, zeta, forces, dt)
+    rows = _midspan_rows(model)
+    free = model.free
+    u = np.zeros_like(f)
+    u[free] = spla.splu(model.K[free][:, free].tocsc()).solve(f[free])
+    static = rows @ u
+    # mode acceleration: exact static part plus the modes' dynamic increment (a concentrated torque's
+    # twist converges as 1/n² in a plain modal sum, Yang–Yau–Wu §2.6.2)
+    dynamic = static + (rows @ modes.shapes) @ (q - forces / modes.omega[:, None] ** 2)
+    return CurvedMovingResult(t, dynamic.T, static.T, q.T)
