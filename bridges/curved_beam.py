@@ -349,9 +349,9 @@ def curved_moving_loads(model: CurvedBeamModel, modes: CurvedModes, axles: Seque
     q, _ = filter_oscillators(modes.omega, zeta, forces, dt)
     rows = _midspan_rows(model)
     free = model.free
-    u = np.zeros_like(f)
-    u[free] = spla.splu(model.K[free][:, free].tocsc()).solve(f[free])
-    static = rows @ u
+    # static rows = rows K⁻¹ f: K is symmetric, so three solves for the influence vectors serve all times
+    influence = spla.splu(model.K[free][:, free].tocsc()).solve(np.ascontiguousarray(rows[:, free].T))
+    static = influence.T @ f[free]
     # mode acceleration: exact static part plus the modes' dynamic increment (a concentrated torque's
     # twist converges as 1/n² in a plain modal sum, Yang–Yau–Wu §2.6.2)
     dynamic = static + (rows @ modes.shapes) @ (q - forces / modes.omega[:, None] ** 2)

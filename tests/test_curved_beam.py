@@ -88,7 +88,7 @@ def oscillator_response(omega, b, Om, v, t):
 def reference_histories(R, axle, v, t, n_out=2000, n_in=50):
     """Midspan vertical, radial (outward) and torsion histories of one axle at speed v. The
     out-of-plane sum is plain modal, so it needs many terms: a concentrated torque's twist
-    converges as 1/n (2000 terms: 0.02 % of the peak, measured against 4000)."""
+    converges as 1/n (2000 terms: 0.008 % of the peak, measured against 4000)."""
     torque = axle.vertical * axle.eccentricity + axle.radial * axle.height
     om, n, V, P = (np.array(c) for c in zip(*out_of_plane_modes(R, n_out)))
     q = oscillator_response(om, -axle.vertical * V + torque * P, n * math.pi * v / L, v, t)
@@ -120,10 +120,10 @@ def test_frequencies_vs_curved_beam_series(R):
     fe_out = f[[t.startswith("out-of-plane") for t in types]]
     fe_in = f[[t.startswith("in-plane") for t in types]]
     assert len(fe_out) >= 6 and len(fe_in) >= 5, types
-    # 40 elements: measured error ≤ 0.03 % (R = 100) / 0.07 % (R = 30) on these modes, falling as
-    # O(Δθ²) (80 elements: a quarter); the in-plane series with 400 terms converges as 1/N (N = 200
-    # → 400 changes the tangential mode by 0.05 %). 1 % is the issue's bound and far above both;
-    # a missing coupling (R → ∞ element rotation) moves f1 by 17 % at R = 30.
+    # 40 elements: measured error ≤ 0.24 % out of plane (the 3rd torsional mode, 75 Hz) and
+    # ≤ 0.05 % in plane, falling as O(Δθ²) (80 elements: 0.06 %); the in-plane series with 400
+    # terms converges as 1/N (N = 200 → 400 changes it by ≤ 0.05 %). 1 % is the issue's bound, 4×
+    # the largest of these; unrolled (straight) elements put f1 1.5 % (R = 100) / 19 % (R = 30) high.
     np.testing.assert_allclose(fe_out[:6], f_out[:6], rtol=1e-2)
     np.testing.assert_allclose(fe_in[:5], f_in[:5], rtol=1e-2)
     # the labels: the first mode is vertical–torsional with mostly vertical motion, and the
@@ -154,8 +154,10 @@ def test_moving_vertical_and_radial_load_vs_modal_series():
     axle = CurvedAxle.of_mass(17000.0, v, R, eccentricity=0.75, height=2.0)   # P = 167 kN, F = 4.25 kN
     res = curved_moving_loads(model, modes, [axle], speed=v, dt=5e-4, tail=0.3)
     ref = reference_histories(R, axle, v, res.t)
-    # modal truncation (80 FE modes to 420 Hz) changes the peaks by < 1e-4; mesh (40 elements)
-    # and series (60 / 200 terms) convergence measured below 0.2 %: 1 % of the peak as asked
+    # measured: vertical 0.06 %, radial 0.009 %, torsion 0.60 % of the peak. The largest errors
+    # lie in the free vibration after the axle has left: phase drift of the 50–75 Hz torsional
+    # modes, whose frequency error is O((nπh/L)²) (torsion 0.46 % at 80, 0.30 % at 160 elements);
+    # the reference is converged (n_in 50 → 100, n_out 2000 → 4000, dt/2: < 0.03 %). 1 % as asked.
     for i, name in enumerate(("vertical", "radial", "torsion")):
         peak = np.max(np.abs(ref[:, i]))
         err = np.max(np.abs(res.dynamic[:, i] - ref[:, i])) / peak
@@ -168,12 +170,13 @@ def test_crawl_gives_static_and_amplification_one():
     R = 100.0
     model = girder(R)
     modes = curved_modes(model, 60)
-    axle = CurvedAxle.of_mass(17000.0, 2.0, R, eccentricity=0.75, height=2.0)
-    res = curved_moving_loads(model, modes, [axle], speed=2.0, dt=5e-3)
-    # 2 m/s: Ω/ω1 = 0.003, the dynamic overshoot is ~ Ω/ω ≈ 0.3 % (undamped); truncation < 0.1 %
+    axle = CurvedAxle.of_mass(17000.0, 1.0, R, eccentricity=0.75, height=2.0)
+    res = curved_moving_loads(model, modes, [axle], speed=1.0, dt=1e-2)
+    # 1 m/s: Ω/ω1 = 0.0033, the undamped overshoot is ~ Ω/ω (measured 0.32 % vertical, 0.16 %
+    # radial, 0.06 % torsion); a static solution off by a wrong static part fails the 1 %
     for name in ("vertical", "radial", "torsion"):
         assert abs(res.amplification(name) - 1.0) < 1e-2, (name, res.amplification(name))
-    # static peaks = the series' static flexibility at midspan, load at midspan
+    # static peak = the series' static flexibility at midspan, load at midspan (measured 2e-5)
     mid_out = out_of_plane_modes(R, 80)
     torque = axle.vertical * axle.eccentricity + axle.radial * axle.height
     uz = sum((-axle.vertical * V + torque * P) * V / w**2 for w, n, V, P in mid_out if n % 2)
@@ -205,11 +208,13 @@ def test_resonance_and_cancellation_speeds():
             amps.append(residual(res, (L + 9 * d) / v))
         out[d] = (speeds, np.array(amps), v_res)
     speeds, amps, v_res = out[L]
-    # the peak sits at v_res within one speed step (1 %)
+    # the peak sits at v_res within one speed step (1 %): on a 0.2 % grid the free vibration peaks
+    # at 1.006 v_res (the single load's residual grows with v), so the largest 1 % sample is one step up
     assert abs(speeds[np.argmax(amps)] - v_res) <= 1.01 * (speeds[1] - speeds[0])
     speeds_c, amps_c, v_c = out[2 * L / 3]
     assert abs(speeds_c[np.argmin(amps_c)] - v_c) <= 1.01 * (speeds_c[1] - speeds_c[0])
-    # cancelled resonance: below 10 % of the uncancelled one (measured: see report)
+    # cancelled resonance: below 10 % of the uncancelled one (measured: 1.3e-4 of it, the minimum
+    # exactly at v_cancel; without the cancellation, i.e. a wrong f1 or mode shape, it is O(1))
     assert np.min(amps_c) < 0.1 * np.max(amps)
 
 
