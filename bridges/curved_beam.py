@@ -13,8 +13,8 @@ the chord-to-node rotation by ±Δθ/2 at each element end is what couples bendi
 beam as O(Δθ²) (measured in ``tests/test_curved_beam.py``).
 
 Sections are given by rigidities (EA, EIy, EIz, GJ, optional shear rigidities) and the mass per
-length and its polar moment; the consistent mass has no bending rotary inertia (Vlasov /
-Euler–Bernoulli curved-beam theory, Yang–Yau–Wu §5.2). Simply supported ends: u_n, u_z, θ_t held
+length and its polar moment; the consistent mass has no bending rotary inertia unless given
+(Vlasov / Euler–Bernoulli curved-beam theory, Yang–Yau–Wu §5.2). Simply supported ends: u_n, u_z, θ_t held
 at both ends, u_t at the start only (a fixed and a guided bearing); bending rotations free.
 """
 from __future__ import annotations
@@ -29,8 +29,9 @@ import scipy.sparse.linalg as spla
 
 from .base.errors import DefinitionError
 from .base.schema import check, spec
-from .beam_model import GAUSS_W, GAUSS_XI, BeamElement, SectionProps
+from .beam_model import GAUSS_W, GAUSS_XI, BeamElement, BeamMesh, SectionProps, _line_points
 from .definition import MAX_BEAM_ELEMENTS
+from .modal_basis import DeckGeometry, Line, ModalBasis, Response, Support, ffrf_from_mass_points
 from .modal_solver import filter_oscillators
 
 SHEAR_RIGID_PHI = 1e-9
@@ -50,7 +51,10 @@ UT, UN, UZ, RT, RN, RZ = range(6)
 class CurvedSection:
     """Girder section: axial EA [N], vertical bending EIy and lateral bending EIz [N·m²], torsion
     GJ [N·m²], shear rigidities GAy (lateral), GAz (vertical) [N] (inf: shear-rigid), mass per
-    length ``mass`` [kg/m] and its polar moment ``polar_mass`` [kg·m²/m] about the girder axis.
+    length ``mass`` [kg/m] and its polar moment ``polar_mass`` [kg·m²/m] about the girder axis,
+    rotary inertias of vertical (``rotary_y``, Σ m z²) and lateral (``rotary_z``, Σ m y²) bending
+    [kg·m²/m] (0: the classical curved-beam theory; a rigid section, which the FFRF basis needs,
+    has rotary_y + rotary_z = polar_mass).
 
     Bounds: those of :class:`bridges.definition.Section` and ``Material`` multiplied (E ≤ 1.2e12 Pa,
     A ≤ 3000 m², I ≤ 3e6 m⁴, ρ ≤ 25 000 kg/m³)."""
@@ -63,6 +67,8 @@ class CurvedSection:
     polar_mass: float = spec(unit="kg·m²/m", gt=0, le=1.5e11)
     GAy: float = spec(math.inf, unit="N", gt=0, le=1e20, inf_ok=True)
     GAz: float = spec(math.inf, unit="N", gt=0, le=1e20, inf_ok=True)
+    rotary_y: float = spec(0.0, unit="kg·m²/m", ge=0, le=1.5e11)
+    rotary_z: float = spec(0.0, unit="kg·m²/m", ge=0, le=1.5e11)
 
     def __post_init__(self) -> None:
         check(self)
@@ -120,10 +126,11 @@ def _element_props(sec: CurvedSection, chord: float) -> SectionProps:
 
 
 def _element_mass(el: BeamElement, sec: CurvedSection) -> np.ndarray:
-    """Consistent mass (12 × 12) [kg, kg·m²] of translations (mass) and torsion (polar_mass), no
-    bending rotary inertia, from the element's own interpolation (4 Gauss points: exact)."""
+    """Consistent mass (12 × 12) [kg, kg·m²] of translations (mass), torsion (polar_mass) and
+    bending rotations (rotary_y, rotary_z), from the element's own interpolation (4 Gauss points:
+    exact)."""
     n = el.centre_field(GAUSS_XI)
-    dens = np.array([sec.mass, sec.mass, sec.mass, sec.polar_mass, 0.0, 0.0])
+    dens = np.array([sec.mass, sec.mass, sec.mass, sec.polar_mass, sec.rotary_y, sec.rotary_z])
     return el.length * np.einsum("g,gij,i,gik->jk", GAUSS_W, n, dens, n)
 
 
@@ -177,6 +184,27 @@ class CurvedBeamModel:
     def mid_node(self) -> int:
         """The midspan node."""
         return self.girder.elements // 2
+
+    @property
+    def mesh(self) -> BeamMesh:
+        """Nodes (arc positions s [m]) and elements in the straight spine's mesh form."""
+        ne = self.girder.elements
+        return BeamMesh(self.s, np.column_stack([np.arange(ne), np.arange(1, ne + 1)]), np.zeros(ne, int), ())
+
+    def element_frame(self, e: int) -> np.ndarray:
+        """Rotation (3 × 3) from element ``e``'s chord frame to the global frame."""
+        return _rot_z((e + 0.5) * self.girder.angle / self.girder.elements)
+
+    def section_points(self, e: int, xi: np.ndarray, y: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Global positions (m × 3) [m] of section points (y, z) [m] (chord frame) at ξ on element
+        ``e``, and the maps (m × 3 × 12) from the element's nodal DOFs to their global displacement
+        (rigid section)."""
+        xi = np.atleast_1d(np.asarray(xi, float))
+        q = self.element_frame(e)
+        ra, rb = self.position(self.s[[e, e + 1]])
+        off = np.column_stack([np.zeros_like(xi), np.broadcast_to(y, xi.shape), np.broadcast_to(z, xi.shape)])
+        pos = ra + xi[:, None] * (rb - ra) + off @ q.T
+        return pos, np.einsum("ab,mbj,jk->mak", q, self.element.point_field(xi, y, z), self.T)
 
     def position(self, s: np.ndarray | float) -> np.ndarray:
         """Points (m × 3) [m] of the girder axis at arc positions s [m]."""
@@ -356,3 +384,96 @@ def curved_moving_loads(model: CurvedBeamModel, modes: CurvedModes, axles: Seque
     # twist converges as 1/n² in a plain modal sum, Yang–Yau–Wu §2.6.2)
     dynamic = static + (rows @ modes.shapes) @ (q - forces / modes.omega[:, None] ** 2)
     return CurvedMovingResult(t, dynamic.T, static.T, q.T)
+
+
+RIGID_SECTION_TOLERANCE = 1e-9
+"""Relative mismatch [-] allowed between rotary_y + rotary_z and polar_mass for the FFRF basis."""
+
+
+def _mass_points(sec: CurvedSection) -> tuple[np.ndarray, np.ndarray]:
+    """Section points (4 × 2: y, z) [m] and masses per length [kg/m] with the section's mass and
+    second moments Σ m y² = rotary_z, Σ m z² = rotary_y (first moments and Σ m yz zero)."""
+    a, b = math.sqrt(2 * sec.rotary_z / sec.mass), math.sqrt(2 * sec.rotary_y / sec.mass)
+    return np.array([(a, 0.0), (-a, 0.0), (0.0, b), (0.0, -b)]), np.full(4, sec.mass / 4)
+
+
+def build_curved_basis(model: CurvedBeamModel, modes: CurvedModes, deck: DeckGeometry,
+                       rails: Sequence[tuple[float, float]]) -> ModalBasis:
+    """The curved girder as a support-fixed :class:`ModalBasis` (as
+    :func:`bridges.beam_model.build_beam_basis` does for the straight spine), for a later FFRF
+    bridge: ``rails`` (y [m] towards the centre, z [m]) of track 0's left and right rail, the
+    ``deck`` outline (deck-top lines at ±width/2 and the centre, soffit centre).
+
+    Points and shapes are in the body frame (the arc's global X, Y, Z); a line's positions are arc
+    lengths s [m] of the girder axis. Responses at midspan: vertical deflection ``span0.mid.uz``
+    [m], outward radial deflection ``span0.mid.ur`` [m], torsion ``span0.mid.rx`` [rad], and the
+    bearing reactions ``span0.start.Rz``/``span0.end.Rz`` [N], each with its static values for a
+    unit downward force at every rail point (from the full FE static solution). FFRF terms from a
+    mass-point quadrature that reproduces the consistent mass exactly, so the section must be rigid
+    (rotary_y + rotary_z = polar_mass)."""
+    sec, g = model.girder.section, model.girder
+    if abs(sec.rotary_y + sec.rotary_z - sec.polar_mass) > RIGID_SECTION_TOLERANCE * sec.polar_mass:
+        raise DefinitionError("section.rotary_y", f"rotary_y + rotary_z = {sec.rotary_y + sec.rotary_z:g} "
+                              f"kg·m²/m, polar_mass = {sec.polar_mass:g} kg·m²/m: the FFRF mass points need a "
+                              "rigid section", "rotary_y + rotary_z = polar_mass")
+    if len(rails) != 2:
+        raise DefinitionError("rails", f"{len(rails)} rails given", "two (y, z) pairs: left and right rail")
+    phi = modes.shapes
+    pts, dof_rows, maps = [], [], []
+
+    def add_point(e: int, xi: float, y: float, z: float) -> int:
+        pos, amap = model.section_points(e, np.array([xi]), y, z)
+        pts.append(pos[0])
+        dof_rows.append(np.r_[6 * e: 6 * e + 12])
+        maps.append(amap[0])
+        return len(pts) - 1
+
+    lines: dict[str, Line] = {}
+    named = [(f"track0.rail{i}", y, z) for i, (y, z) in enumerate(rails)]
+    named += [("deck.left", deck.width / 2, deck.z_top), ("deck.centre", 0.0, deck.z_top),
+              ("deck.right", -deck.width / 2, deck.z_top), ("soffit.centre", 0.0, deck.z_bottom)]
+    for name, y, z in named:
+        segs, cubic, x0, x1 = _line_points(model, y, z, add_point)
+        lines[name] = Line(name, segs, x0, x1, y, z, cubic)
+    shapes = np.vstack([amap @ phi[d] for amap, d in zip(maps, dof_rows)])
+    # static responses to a unit downward force at every rail point
+    rail_pts = np.unique(np.concatenate([lines[n].point_indices() for n, _, _ in named[:2]]))
+    loads = np.zeros((model.ndof, len(rail_pts)))
+    for j, p in enumerate(rail_pts):
+        np.add.at(loads[:, j], dof_rows[p], -maps[p][2])
+    free = model.free
+    u = np.zeros_like(loads)
+    u[free] = spla.splu(model.K[free][:, free].tocsc()).solve(loads[free])
+
+    def static_row(values: np.ndarray) -> np.ndarray:
+        row = np.zeros(len(pts))
+        row[rail_pts] = values
+        return row
+
+    mid = _midspan_rows(model)
+    responses = {}
+    for name, kind, unit, row in (("span0.mid.uz", "displacement", "m", mid[0]),
+                                  ("span0.mid.ur", "displacement", "m", mid[1]),
+                                  ("span0.mid.rx", "rotation", "rad", mid[2])):
+        responses[name] = Response(name, kind, g.length / 2, unit, row @ phi, static_row(row @ u))
+    for end, node in (("start", 0), ("end", g.elements)):
+        krow = model.K[6 * node + UZ].toarray().ravel()          # support's upward force on the girder
+        responses[f"span0.{end}.Rz"] = Response(f"span0.{end}.Rz", "reaction", float(model.s[node]), "N",
+                                                krow @ phi, static_row(krow @ u - loads[6 * node + UZ]))
+    # FFRF terms: Gauss points × rigid-section mass points (exact for the consistent mass)
+    yz, mpl = _mass_points(sec)
+    xi = np.repeat(GAUSS_XI, len(mpl))
+    wq = np.repeat(GAUSS_W, len(mpl)) * model.element.length * np.tile(mpl, len(GAUSS_XI))
+    pos, psi, masses = [], [], []
+    for e in range(g.elements):
+        p, amap = model.section_points(e, xi, np.tile(yz[:, 0], len(GAUSS_XI)), np.tile(yz[:, 1], len(GAUSS_XI)))
+        pos.append(p)
+        psi.append(np.einsum("qij,jn->qin", amap, phi[6 * e: 6 * e + 12]).reshape(-1, phi.shape[1]))
+        masses.append(wq)
+    ffrf = ffrf_from_mass_points(np.vstack(pos), np.concatenate(masses), np.vstack(psi))
+    n = len(modes.frequencies)
+    return ModalBasis(frequencies=modes.frequencies, damping_ratios=np.full(n, g.damping), points=np.array(pts),
+                      shapes=shapes, lines=lines, responses=responses, ffrf=ffrf, m_red=phi.T @ (model.M @ phi),
+                      k_red=phi.T @ (model.K @ phi), supports=(Support(0.0), Support(g.length)), deck=deck,
+                      info={"family": "curved beam", "radius": g.radius, "elements": g.elements,
+                            "dofs": model.ndof, "mode_types": list(modes.types)})

@@ -25,8 +25,11 @@ import pytest
 import scipy.linalg as sl
 
 from bridges.base.errors import DefinitionError
-from bridges.curved_beam import (CurvedAxle, CurvedBeamModel, CurvedGirder, CurvedSection, curved_modes,
-                                 curved_moving_loads)
+from bridges.curved_beam import (CurvedAxle, CurvedBeamModel, CurvedGirder, CurvedSection, build_curved_basis,
+                                 curved_modes, curved_moving_loads)
+from bridges.modal_basis import DeckGeometry
+from bridges.modal_solver import solve_modal
+from bridges.moving_loads import MovingLoadCase
 
 # a concrete box girder (E = 34 GPa, A = 7 m², Iy = 5 m⁴, Iz = 20 m⁴, J = 10 m⁴, ρ = 2500 kg/m³ + track)
 SEC = CurvedSection(EA=34e9 * 7, EIy=34e9 * 5, EIz=34e9 * 20, GJ=14.2e9 * 10, mass=20000.0, polar_mass=62500.0)
@@ -105,8 +108,8 @@ def reference_histories(R, axle, v, t, n_out=2000, n_in=50):
     return np.column_stack([vert, radial, tors])
 
 
-def girder(R, elements=40, **kw):
-    return CurvedBeamModel.assemble(CurvedGirder(radius=R, length=L, section=SEC, elements=elements, **kw))
+def girder(R, elements=40, section=SEC, **kw):
+    return CurvedBeamModel.assemble(CurvedGirder(radius=R, length=L, section=section, elements=elements, **kw))
 
 
 # ----------------------------------------------------------------------------- frequencies
@@ -216,6 +219,74 @@ def test_resonance_and_cancellation_speeds():
     # cancelled resonance: below 10 % of the uncancelled one (measured: 1.3e-4 of it, the minimum
     # exactly at v_cancel; without the cancellation, i.e. a wrong f1 or mode shape, it is O(1))
     assert np.min(amps_c) < 0.1 * np.max(amps)
+
+
+# ----------------------------------------------------------------------------- modal basis
+RIGID = CurvedSection(EA=SEC.EA, EIy=SEC.EIy, EIz=SEC.EIz, GJ=SEC.GJ, mass=SEC.mass, polar_mass=SEC.polar_mass,
+                      rotary_y=SEC.polar_mass * 5 / 25, rotary_z=SEC.polar_mass * 20 / 25)   # ρIy, ρIz of the box
+DECK = DeckGeometry(spans=(L,), width=6.0, z_top=1.2, z_bottom=-1.2)
+RAILS = ((0.75, 1.2), (-0.75, 1.2))
+
+
+def rigid_motions(model):
+    """Nodal DOF vectors (ndof × 6) of unit rigid translations along X, Y, Z and rotations about the
+    global X, Y, Z axes through the origin, in the nodes' tangent frames."""
+    out = np.zeros((model.ndof, 6))
+    th = model.s / model.girder.radius
+    for i, (r, a) in enumerate(zip(model.position(model.s), th)):
+        q = np.array([[math.cos(a), math.sin(a), 0.0], [-math.sin(a), math.cos(a), 0.0], [0.0, 0.0, 1.0]])  # global → node
+        for k in range(3):
+            e = np.eye(3)[k]
+            out[6 * i: 6 * i + 3, k] = q @ e
+            out[6 * i: 6 * i + 3, 3 + k] = q @ np.cross(e, r)
+            out[6 * i + 3: 6 * i + 6, 3 + k] = q @ e
+    return out
+
+
+def test_modal_basis_inertia_terms_match_the_assembled_mass():
+    """The FFRF terms come from a mass-point quadrature; the assembled consistent mass gives the
+    same integrals another way: total mass, participation Φᵀ M r and inertia rᵀ M r of the rigid
+    motions r (measured: round-off, ≤ 6e-13 of the largest value)."""
+    model = girder(100.0, section=RIGID)
+    modes = curved_modes(model, 12)
+    basis = build_curved_basis(model, modes, DECK, RAILS)
+    r = rigid_motions(model)
+    rmr = r.T @ (model.M @ r)
+    np.testing.assert_allclose(basis.m_red, np.eye(12), atol=1e-10)
+    assert abs(basis.ffrf.mass - rmr[0, 0]) < 1e-9 * rmr[0, 0]
+    np.testing.assert_allclose(basis.ffrf.inertia, rmr[3:, 3:], rtol=1e-9, atol=1e-9 * np.abs(rmr[3:, 3:]).max())
+    ref = r[:, :3].T @ (model.M @ modes.shapes)
+    np.testing.assert_allclose(basis.ffrf.mPhitTPsi, ref, atol=1e-9 * np.abs(ref).max())
+
+
+def test_modal_basis_runs_the_fast_modal_path_like_the_girder_solver():
+    """An axle on track 0 (½ on each rail, symmetric: no torque) through the project's
+    solve_modal on the basis = curved_moving_loads with a centred vertical load on the same
+    modes: the rail lines' interpolation and the static influence values are the basis'."""
+    model = girder(100.0, section=RIGID)
+    modes = curved_modes(model, 30)
+    basis = build_curved_basis(model, modes, DECK, RAILS)
+    case = MovingLoadCase(positions=(0.0,), loads=(170e3,), speed=50.0, dt=5e-4, tail=0.2)
+    res = solve_modal(basis, case)
+    own = curved_moving_loads(model, modes, [CurvedAxle(vertical=170e3)], speed=50.0, dt=5e-4, tail=0.2)
+    i = res.names.index("span0.mid.uz")
+    assert res.dynamic.shape[0] == len(own.t)
+    peak = np.max(np.abs(own.dynamic[:, 0]))
+    # the rail lines' cubic through the ⅓-points is the element's Hermite cubic (shear-rigid), and
+    # both integrate with the same recursion: measured 2e-14 of the peak
+    assert np.max(np.abs(res.dynamic[:, i] - own.dynamic[:, 0])) < 1e-9 * peak
+    assert abs(res.peak_static[i] - own.peak("vertical", static=True)) < 1e-9 * own.peak("vertical", static=True)
+    # reactions: the two bearings carry the axle at crawl (static), P·(L − s)/L and P·s/L
+    j, k = res.names.index("span0.start.Rz"), res.names.index("span0.end.Rz")
+    np.testing.assert_allclose(res.static[:, j] + res.static[:, k], np.where(own.t * 50.0 <= L, 170e3, 0.0),
+                               atol=1e-6 * 170e3)
+
+
+def test_modal_basis_needs_a_rigid_section():
+    model = girder(100.0, elements=8)
+    with pytest.raises(DefinitionError) as err:
+        build_curved_basis(model, curved_modes(model, 4), DECK, RAILS)
+    assert err.value.field == "section.rotary_y"
 
 
 # ----------------------------------------------------------------------------- bad input
