@@ -282,6 +282,23 @@ def test_modal_basis_runs_the_fast_modal_path_like_the_girder_solver():
                                atol=1e-6 * 170e3)
 
 
+def test_modal_basis_as_exudyn_ffrf_body():
+    """The basis builds an Exudyn FFRF body (frame held): its linearised eigenvalues are the
+    girder's frequencies (as tests/test_ffrf_body.py for the straight spine)."""
+    import exudyn as exu
+    from bridges.ffrf import add_bridge
+
+    model = girder(100.0, elements=20, section=RIGID)
+    basis = build_curved_basis(model, curved_modes(model, 8), DECK, RAILS)
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    add_bridge(mbs, basis)
+    mbs.Assemble()
+    values, _ = mbs.ComputeODE2Eigenvalues(computeComplexEigenvalues=False, useAbsoluteValues=True)
+    f = np.sqrt(np.abs(values)) / (2 * np.pi)
+    np.testing.assert_allclose(np.sort(f[f > 0.1])[:8], basis.frequencies, rtol=1e-6)
+
+
 def test_modal_basis_needs_a_rigid_section():
     model = girder(100.0, elements=8)
     with pytest.raises(DefinitionError) as err:
