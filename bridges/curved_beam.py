@@ -40,7 +40,7 @@ interdependent element is locking-free, so this is Euler–Bernoulli to 1e-9."""
 MAX_ELEMENT_ANGLE = 0.1
 """Largest angle [rad] an element's chord may subtend (5.7°): the polygon's frequency error,
 O(Δθ²), is then below 0.1 % (measured in the tests)."""
-G = 9.81
+GRAVITY = 9.81
 """Gravity [m/s²] for :meth:`CurvedAxle.of_mass`."""
 
 # nodal DOF components in the tangent frame
@@ -309,7 +309,7 @@ class CurvedAxle:
                 height: float = 0.0, offset: float = 0.0) -> "CurvedAxle":
         """An axle of ``mass`` [kg] at ``speed`` [m/s] on a curve of ``radius`` [m]: P = m g,
         F = m v²/R (Yang–Yau–Wu §5.3)."""
-        return cls(mass * G, mass * speed**2 / radius, eccentricity, height, offset)
+        return cls(mass * GRAVITY, mass * speed**2 / radius, eccentricity, height, offset)
 
     def tangent_loads(self) -> np.ndarray:
         """Forces and moments (6) in the tangent frame (t, n towards the centre, z up)."""

@@ -14,7 +14,8 @@ tangent frame (t, n towards the centre, z up) of an arc of radius R, s the arc l
       [EA/R² + EIz k⁴,  (EA + EIz k²) k/R ;  (EA + EIz k²) k/R,  EA k² + EIz k²/R²] − ω² m I,
   plus the rigid rotation u = const about the centre (ω = 0). The girder's guided bearing holds
   u(0) = 0: the constrained modes are those of this modal model on the null space of the
-  constraint row (u_j(0) of every mode) — the truncated receptance method;
+  constraint row (u_j(0) of every mode) — the truncated receptance method; inextensional
+  (ε = 0) limit: the classical series with u = (1/R)∫₀ˢ w;
 * moving loads: the undamped response of each mode to sin(Ωt) from rest, closed form
   (sin Ωt − (Ω/ω) sin ωt)/(ω² − Ω²), then free vibration after the load has left.
 """
@@ -133,6 +134,29 @@ def test_frequencies_vs_curved_beam_series(R):
     # out-of-plane reference modes with mostly torsion (|Φ|·√Im > |V|·√m) are labelled torsional
     assert types[0] == "out-of-plane vertical"
     assert "in-plane radial" in types[:3]
+
+
+def inextensional_frequencies(R, n_max, sec=SEC):
+    """In-plane frequencies [Hz] of the inextensional arc (ε = u' − w/R = 0) with u(0) = 0:
+    u = (1/R)∫₀ˢ w, so w = Σ W_n sin k_n s carries u_n = (1 − cos k_n s)/(R k_n); the curvature
+    κ = w'' + w/R² keeps the sines uncoupled in the stiffness (L/2)·EIz(k_n² − 1/R²)², the
+    tangential inertia couples them: M_nm = m[δ_nm L/2 + (L + δ_nm L/2)/(R² k_n k_m)]."""
+    k = np.arange(1, n_max + 1) * math.pi / L
+    K = np.diag(L / 2 * sec.EIz * (k**2 - 1 / R**2) ** 2)
+    M = sec.mass * (L / 2 * np.eye(n_max) + (L + L / 2 * np.eye(n_max)) / (R**2 * np.outer(k, k)))
+    return np.sqrt(sl.eigh(K, M, eigvals_only=True)) / (2 * math.pi)
+
+
+@pytest.mark.parametrize("R", [100.0, 30.0])
+def test_inextensional_in_plane_frequencies(R):
+    """A girder with a very large EA (1e15 N: EA·R²/EIz ≥ 1e6) has the inextensional arc's radial
+    frequencies (the classical inextensional series, here with the guided bearing's u(0) = 0)."""
+    sec = CurvedSection(EA=1e15, EIy=SEC.EIy, EIz=SEC.EIz, GJ=SEC.GJ, mass=SEC.mass, polar_mass=SEC.polar_mass)
+    modes = curved_modes(girder(R, section=sec), 16)
+    fe = modes.frequencies[[t == "in-plane radial" for t in modes.types]]
+    # measured: 2e-5 (R = 100) / 1.6e-4 (R = 30) on the first four; the series has converged at 50
+    # terms (200 change it by < 2e-9); 1 % as asked
+    np.testing.assert_allclose(fe[:4], inextensional_frequencies(R, 50, sec)[:4], rtol=1e-2)
 
 
 def test_straight_limit():
