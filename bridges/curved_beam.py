@@ -14,8 +14,11 @@ beam as O(Δθ²) (measured in ``tests/test_curved_beam.py``).
 
 Sections are given by rigidities (EA, EIy, EIz, GJ, optional shear rigidities) and the mass per
 length and its polar moment; the consistent mass has no bending rotary inertia unless given
-(Vlasov / Euler–Bernoulli curved-beam theory, Yang–Yau–Wu §5.2). Simply supported ends: u_n, u_z, θ_t held
-at both ends, u_t at the start only (a fixed and a guided bearing); bending rotations free.
+(Vlasov / Euler–Bernoulli curved-beam theory, Yang–Yau–Wu §5.2). Simply supported ends: u_n, u_z,
+θ_t held at both ends, u_t at the start only (a fixed and a guided bearing); bending rotations free.
+
+:func:`curved_moving_loads` is the moving-load path (vertical and radial forces, eccentric torque);
+:func:`build_curved_basis` hands the girder over as a support-fixed :class:`ModalBasis`.
 """
 from __future__ import annotations
 
@@ -325,8 +328,9 @@ positive) and torsion angle θ_t [rad] (outer edge down positive)."""
 @dataclass(frozen=True)
 class CurvedMovingResult:
     """Histories at times ``t`` [s] of the midspan :data:`RESPONSES` by modal superposition with
-    the mode-acceleration correction (``dynamic``, nt × 3) and from the full FE static solution with the loads at the same
-    positions (``static``, nt × 3), and the modal coordinates ``q`` (nt × n)."""
+    the mode-acceleration correction (``dynamic``, nt × 3) and from the full FE static solution
+    with the loads at the same positions (``static``, nt × 3), and the modal coordinates ``q``
+    (nt × n)."""
 
     t: np.ndarray
     dynamic: np.ndarray

@@ -119,7 +119,8 @@ def test_frequencies_vs_curved_beam_series(R):
     model = girder(R)
     modes = curved_modes(model, 16)
     f, types = modes.frequencies, modes.types
-    f_out = np.sort([m[0] for m in out_of_plane_modes(R, 6)]) / (2 * math.pi)
+    ref_out = sorted(out_of_plane_modes(R, 6))
+    f_out = np.array([m[0] for m in ref_out]) / (2 * math.pi)
     f_in = in_plane_modes(R, 400)[0] / (2 * math.pi)
     fe_out = f[[t.startswith("out-of-plane") for t in types]]
     fe_in = f[[t.startswith("in-plane") for t in types]]
@@ -130,10 +131,12 @@ def test_frequencies_vs_curved_beam_series(R):
     # the largest of these; unrolled (straight) elements put f1 1.5 % (R = 100) / 19 % (R = 30) high.
     np.testing.assert_allclose(fe_out[:6], f_out[:6], rtol=1e-2)
     np.testing.assert_allclose(fe_in[:5], f_in[:5], rtol=1e-2)
-    # the labels: the first mode is vertical–torsional with mostly vertical motion, and the
-    # out-of-plane reference modes with mostly torsion (|Φ|·√Im > |V|·√m) are labelled torsional
-    assert types[0] == "out-of-plane vertical"
-    assert "in-plane radial" in types[:3]
+    # the labels: out-of-plane modes whose reference shape is mostly torsion (Im Φ² > m V²) are
+    # "torsional", the others "vertical"; the first in-plane mode is radial
+    ref_types = ["out-of-plane torsional" if SEC.polar_mass * P**2 > SEC.mass * V**2 else "out-of-plane vertical"
+                 for _, _, V, P in ref_out[:6]]
+    assert [t for t in types if t.startswith("out-of-plane")][:6] == ref_types
+    assert [t for t in types if t.startswith("in-plane")][0] == "in-plane radial"
 
 
 def inextensional_frequencies(R, n_max, sec=SEC):
@@ -190,7 +193,8 @@ def test_moving_vertical_and_radial_load_vs_modal_series():
         err = np.max(np.abs(res.dynamic[:, i] - ref[:, i])) / peak
         assert err < 1e-2, (name, err, peak)
         assert abs(res.peak(name) - peak) / peak < 1e-2
-    assert res.peak("vertical") > 5e-4 and res.peak("radial") > 1e-4 and res.peak("torsion") > 5e-5  # loads that do something
+    # loads that do something
+    assert res.peak("vertical") > 5e-4 and res.peak("radial") > 1e-4 and res.peak("torsion") > 5e-5
 
 
 def test_crawl_gives_static_and_amplification_one():
@@ -258,7 +262,8 @@ def rigid_motions(model):
     out = np.zeros((model.ndof, 6))
     th = model.s / model.girder.radius
     for i, (r, a) in enumerate(zip(model.position(model.s), th)):
-        q = np.array([[math.cos(a), math.sin(a), 0.0], [-math.sin(a), math.cos(a), 0.0], [0.0, 0.0, 1.0]])  # global → node
+        # global → node frame
+        q = np.array([[math.cos(a), math.sin(a), 0.0], [-math.sin(a), math.cos(a), 0.0], [0.0, 0.0, 1.0]])
         for k in range(3):
             e = np.eye(3)[k]
             out[6 * i: 6 * i + 3, k] = q @ e
