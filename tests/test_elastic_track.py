@@ -172,17 +172,17 @@ def test_the_default_viaduct_on_the_track_layer_from_the_cli(tmp_path):
     rigid rails and with `[track] layer = "ballasted_UIC60"`: the wheel-unloading peak ΔQ/Q, which on
     rigid rails comes from the rail kinks at the pier joints (0.49 for two cars), drops to less than half
     on the flexible rails; the layer's histories are in timeseries.nc with their units and their peaks in
-    summary.json (the rail deflects by about a millimetre more than the deck below it)."""
+    summary.json; the recording draws the deformed rails and sleepers every frame."""
     import json
     import xarray as xr
     from trainmbs.cli import main
     from trainmbs.scenario import default_scenario_path
     base = default_scenario_path().read_text().replace('consist = "ICE3-8"', 'cars = ["ICE3-MOTOR"]')
-    base = base.replace("plots = true", "plots = false\nrecording = false")
+    base = base.replace("plots = true", "plots = false")
     out = {}
     for name, extra in (("rigid", ""), ("layer", '\n[track]\nlayer = "ballasted_UIC60"\nelements_per_bay = 1\n')):
         f = tmp_path / f"{name}.toml"
-        f.write_text(base + extra)
+        f.write_text((base if extra else base.replace("plots = false", "plots = false\nrecording = false")) + extra)
         assert main(["run", str(f), "--out", str(tmp_path / name)]) == 0
         out[name] = json.loads((tmp_path / name / "summary.json").read_text())
     dq = {k: v["wheel_unloading_max"]["dQ_over_Q"] for k, v in out.items()}
@@ -194,3 +194,11 @@ def test_the_default_viaduct_on_the_track_layer_from_the_cli(tmp_path):
         assert np.nanmax(np.abs(ds[name].values)) > 0
         assert name in out["layer"]["outputs"]
     assert len(ds["track_point"]) == 7                         # 3 midspans and the 4 support lines
+    # the recording draws the deformed rails and sleepers of the layer every frame
+    from rerun.chunk import RrdReader
+    rows = {}
+    for c in RrdReader(tmp_path / "layer" / "recording.rrd").stream():
+        if not c.is_static:
+            rows[c.entity_path] = rows.get(c.entity_path, 0) + c.num_rows
+    assert rows["/world/track/layer0/rails_deformed_x100"] == rows["/world/train0/car0/body"] > 50
+    assert rows["/world/track/layer0/sleepers_deformed_x100"] == rows["/world/train0/car0/body"]

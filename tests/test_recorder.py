@@ -334,3 +334,38 @@ def test_frame_quaternions_are_exudyns_tait_bryan_rotations():
         ep = RotationMatrix2EulerParameters(RotXYZ2RotationMatrix(a))
         ref = np.array([ep[1], ep[2], ep[3], ep[0]])
         assert np.allclose(qk * np.sign(qk[3]), ref * np.sign(ref[3]), atol=1e-12)
+
+
+def test_flexible_track_drawn_deformed(tmp_path):
+    """A scene with a flexible track: its sleepers as static boxes, the rails as two line strips per
+    frame at the rail tops plus deck_scale × the given displacements, the sleepers as points likewise;
+    a frame without (or with mis-shaped) track displacements is refused."""
+    from viz.scene import TrackDrawing
+    xs = np.linspace(-5.0, 25.0, 31)
+    sl = np.arange(-5.0, 25.01, 0.6)
+    track = TrackDrawing(x=xs, rails=((0.75, 0.9), (-0.75, 0.9)), sleepers=sl)
+    scene = Scene(bodies=_scene().bodies, bridge=_scene().bridge, series=_scene().series, tracks=(track,))
+    path = tmp_path / "t.rrd"
+
+    def uz(t):
+        return (np.stack([-1e-3 * np.sin(xs + t), -2e-3 * np.cos(xs - t)]), -5e-4 * np.sin(sl * t))
+    with RunRecorder(path, scene, rate_hz=100.0, flush_rows=7) as rec:
+        for i in range(20):
+            t = i * 0.01
+            rec.frame(t, *_state(t), [uz(t)])
+        with pytest.raises(ValueError, match="track_uz"):
+            rec.frame(1.0, *_state(1.0))
+        with pytest.raises(ValueError, match=r"track_uz\[0\]"):
+            rec.frame(1.0, *_state(1.0), [(np.zeros((2, 3)), np.zeros(sl.size))])
+    boxes = _static(path, "/world/track/layer0/sleepers")
+    assert len(boxes["Boxes3D:centers"]) == sl.size
+    tbl = _rows(path, "/world/track/layer0/rails_deformed_x100")
+    assert tbl.num_rows == 20
+    k = 13
+    strips = np.array(tbl.column("LineStrips3D:strips").to_pylist()[k])
+    ru, su = uz(k * 0.01)
+    assert strips.shape == (2, xs.size, 3)
+    np.testing.assert_allclose(strips[:, :, 0], np.stack([xs, xs]), atol=1e-5)
+    np.testing.assert_allclose(strips[:, :, 2], 0.9 + 100.0 * ru, atol=1e-5)
+    pts = np.array(_rows(path, "/world/track/layer0/sleepers_deformed_x100").column("Points3D:positions").to_pylist()[k])
+    np.testing.assert_allclose(pts[:, 2], track.sleeper_z + 100.0 * su, atol=1e-5)

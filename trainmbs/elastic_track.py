@@ -275,6 +275,23 @@ class ElasticSupport(RigidSupport, Feature):
                 mbs.GetNodeODE2Index(nd) + np.arange(len(mbs.GetNode(nd)["referenceCoordinates"])) for nd in nodes]))
         self._history_maps()
 
+    # --- drawing --------------------------------------------------------------------------------
+    def vertical_displacements(self, q: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Per layer, from the system coordinates ``q``: the rails' vertical displacement at their nodes
+        (2 × n_nodes) [m] and the sleepers' (n_sleepers; empty for a slab) [m] (the recording's)."""
+        out = []
+        for lb, i0 in zip(self.layers, self._rail_index):
+            L = lb.layer
+            nodes = np.arange(L.n_nodes)
+            rails = np.stack([q[i0 + L.rail_dof(r, nodes, 1)] for r in (0, 1)])
+            if lb.sleeper_node is not None:
+                j0 = self.mbs.GetNodeODE2Index(lb.sleeper_node)
+                sleepers = q[j0 + 3 * np.arange(len(L.sleeper_x)) + 1]
+            else:
+                sleepers = np.zeros(0)
+            out.append((rails, sleepers))
+        return out
+
     # --- histories ------------------------------------------------------------------------------
     def output_points(self) -> list[tuple[int, float]]:
         """(layer, x [m]) of the histories: ``points`` on every layer that holds them, or each

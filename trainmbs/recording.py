@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from viz.scene import BodyGeometry, BridgeGeometry, Scene
+from viz.scene import BodyGeometry, BridgeGeometry, Scene, TrackDrawing
 
 from .assembly import Model
 from .vehicle_kinds import Role
@@ -56,7 +56,22 @@ def build_scene(model: Model) -> tuple[Scene, np.ndarray | None]:
                                 rails=rails, approach=approach)
         series["deck/uz_mm"] = [n for n in basis.responses if n.endswith(".uz")]
         series["deck/az_m_s2"] = [n.replace(".uz", ".az") for n in basis.responses if n.endswith(".uz")]
-    return Scene(bodies=tuple(bodies), bridge=bridge, series=series), shapes
+    return Scene(bodies=tuple(bodies), bridge=bridge, series=series, tracks=_tracks(model)), shapes
+
+
+def _tracks(model: Model) -> tuple[TrackDrawing, ...]:
+    """The flexible track segments of a run on a track layer (``trainmbs.elastic_track``): rail nodes,
+    rail tops and sleepers of each."""
+    from .elastic_track import ElasticSupport
+    if not isinstance(model.support, ElasticSupport):
+        return ()
+    out = []
+    for lb in model.support.layers:
+        rails = model.geometry(lb.track).rails
+        L = lb.layer
+        out.append(TrackDrawing(x=L.node_x, rails=((rails[0].y, rails[0].z), (rails[1].y, rails[1].z)),
+                                sleepers=L.sleeper_x if lb.sleeper_node is not None else np.zeros(0)))
+    return tuple(out)
 
 
 class FrameReader:
@@ -81,8 +96,9 @@ class FrameReader:
         self.cars = [car for cars in model.cars for car in cars if car.car_body is not None]
         self.car_slots = np.array([train.global_index(car.car_body.body, 2) for car in self.cars], int)
 
-    def read(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, dict[str, np.ndarray]]:
-        """positions (n × 3) [m], quaternions (n × 4, xyzw), deck uz (n_x) [m], scalar groups."""
+    def read(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, dict[str, np.ndarray], list | None]:
+        """positions (n × 3) [m], quaternions (n × 4, xyzw), deck uz (n_x) [m], scalar groups, and per
+        flexible track its rails' and sleepers' vertical displacements [m] (None: rigid rails)."""
         from .rail_contacts import travel
         mbs = self.model.mbs
         sd = mbs.systemData
@@ -107,7 +123,9 @@ class FrameReader:
             scalars["wheel/Q_kN"] = -self.model.element.force[:, 2] / 1e3
         if self.cars:
             scalars["car/acc_z_m_s2"] = np.asarray(sd.GetODE2Coordinates_tt())[self.car_slots]
-        return pos, quat, deck, scalars
+        from .elastic_track import ElasticSupport
+        tracks = self.model.support.vertical_displacements(q) if isinstance(self.model.support, ElasticSupport) else None
+        return pos, quat, deck, scalars, tracks
 
 
 def _quaternions(angles: np.ndarray) -> np.ndarray:

@@ -223,6 +223,8 @@ class RunRecorder:
         self._quat = np.zeros((self._nb, F, 4), dtype=np.float32)
         self._uz = np.zeros((F, self._bridge.x.size)) if self._bridge is not None else None
         self._sc = [np.zeros((F, n)) for n in self._group_n]
+        self._rail_uz = [np.zeros((F, 2, tr.x.size)) for tr in self.scene.tracks]
+        self._sleeper_uz = [np.zeros((F, tr.sleepers.size)) for tr in self.scene.tracks]
 
     # ------------------------------------------------------------------ static geometry
     def _log_static(self) -> None:
@@ -260,8 +262,20 @@ class RunRecorder:
                 c = np.array([[(a + b) / 2, 0.0, br.z_top - 0.5] for a, b in ground])
                 h = np.array([[(b - a) / 2, br.width / 2, 0.5] for a, b in ground])
                 rec.log("world/track/ground", rr.Boxes3D(centers=c, half_sizes=h, colors=[[110, 150, 90]], fill_mode="solid"), static=True)
+        for i, tr in enumerate(self.scene.tracks):
+            if tr.sleepers.size:
+                c = np.stack([tr.sleepers, np.zeros_like(tr.sleepers), np.full_like(tr.sleepers, tr.sleeper_z)], 1)
+                rec.log(f"world/track/layer{i}/sleepers", rr.Boxes3D(
+                    centers=c, half_sizes=[tr.sleeper_half], colors=[[170, 165, 150]], fill_mode="solid"), static=True)
+                rec.log(self._track_path(i, "sleepers_deformed"),
+                        rr.Points3D.from_fields(colors=[[230, 120, 30]], radii=[0.05]), static=True)
+            rec.log(self._track_path(i, "rails_deformed"), rr.LineStrips3D.from_fields(colors=[[230, 120, 30]], radii=[0.015]),
+                    static=True)
         for g, names in self.scene.series.items():
             rec.log(f"series/{g}", rr.SeriesLines(names=names), static=True)
+
+    def _track_path(self, i: int, what: str) -> str:
+        return f"world/track/layer{i}/{what}_{_scale_tag(self.deck_scale)}"
 
     # ------------------------------------------------------------------ per frame
     def wants(self, t: float) -> bool:
@@ -276,6 +290,7 @@ class RunRecorder:
         quaternions: np.ndarray,
         deck_uz: np.ndarray | None,
         scalars: dict[str, np.ndarray],
+        track_uz: list[tuple[np.ndarray, np.ndarray]] | None = None,
     ) -> None:
         """Record one frame (call when :meth:`wants` says so; a call off the grid is recorded anyway).
 
@@ -291,6 +306,9 @@ class RunRecorder:
             ``(n_x,)`` vertical deck displacement [m] at ``scene.bridge.x`` (``None`` without a bridge).
         scalars:
             Series group → ``(n_series,)`` values, one entry for every group of ``scene.series``.
+        track_uz:
+            Per track of ``scene.tracks``: the vertical rail displacements ``(2, n_x)`` [m] at its stations
+            and the sleepers' ``(n_sleepers,)`` [m] (``None`` without tracks).
         """
         if not self.enabled:
             return
@@ -309,6 +327,15 @@ class RunRecorder:
         if len(scalars) != len(self._groups):
             raise ValueError(f"scalars must have exactly the groups {self._groups}, got {list(scalars)}")
         r = self._row
+        tracks = self.scene.tracks
+        if (track_uz is None) != (not tracks) or (track_uz is not None and len(track_uz) != len(tracks)):
+            raise ValueError(f"track_uz must be given for exactly the scene's {len(tracks)} track(s)")
+        for i, (ru, su) in enumerate(track_uz or ()):
+            if np.shape(ru) != self._rail_uz[i].shape[1:] or np.shape(su) != self._sleeper_uz[i].shape[1:]:
+                raise ValueError(f"track_uz[{i}] must have shapes {self._rail_uz[i].shape[1:]}, "
+                                 f"{self._sleeper_uz[i].shape[1:]}")
+            self._rail_uz[i][r] = ru
+            self._sleeper_uz[i][r] = su
         if self._uz is not None:
             deck_uz = np.asarray(deck_uz)
             if deck_uz.shape != (self._uz.shape[1],):
@@ -344,6 +371,7 @@ class RunRecorder:
         self._row = 0
         rec = self._rec
         T, P, Q, U, S = self._t, self._pos, self._quat, self._uz, self._sc
+        RU, SU = self._rail_uz, self._sleeper_uz
         self._allocate()  # the arrays just sent may still be read by rerun: never write them again
         tc = rr.TimeColumn(TIMELINE, duration=T[:n].view("timedelta64[ns]"))
         for i, path in enumerate(self._body_paths):
@@ -354,6 +382,18 @@ class RunRecorder:
             strips[:, :, :, 2] += (self.deck_scale * U[:n, None, :]).astype(np.float32)
             rec.send_columns(self._deck_path, indexes=[tc],
                              columns=rr.LineStrips3D.columns(strips=strips.reshape(-1, *strips.shape[2:])).partition([4] * n))
+        for i, tr in enumerate(self.scene.tracks):
+            base = np.stack([np.stack([tr.x, np.full_like(tr.x, y), np.full_like(tr.x, z)], 1) for y, z in tr.rails])
+            strips = np.repeat(base[None].astype(np.float32), n, axis=0)          # (n, 2, n_x, 3)
+            strips[:, :, :, 2] += (self.deck_scale * RU[i][:n]).astype(np.float32)
+            rec.send_columns(self._track_path(i, "rails_deformed"), indexes=[tc],
+                             columns=rr.LineStrips3D.columns(strips=strips.reshape(-1, *strips.shape[2:])).partition([2] * n))
+            if tr.sleepers.size:
+                pts = np.repeat(np.stack([tr.sleepers, np.zeros_like(tr.sleepers), np.full_like(tr.sleepers, tr.sleeper_z)],
+                                         1)[None].astype(np.float32), n, axis=0)
+                pts[:, :, 2] += (self.deck_scale * SU[i][:n]).astype(np.float32)
+                rec.send_columns(self._track_path(i, "sleepers_deformed"), indexes=[tc],
+                                 columns=rr.Points3D.columns(positions=pts.reshape(-1, 3)).partition([tr.sleepers.size] * n))
         for g, buf in zip(self._groups, S):
             rec.send_columns(f"series/{g}", indexes=[tc], columns=rr.Scalars.columns(scalars=buf[:n]))
 

@@ -125,6 +125,37 @@ class BridgeGeometry:
 
 
 @dataclass(frozen=True)
+class TrackDrawing:
+    """A flexible track segment (rails on pads, sleepers and ballast): rail stations ``x`` [m] (local,
+    strictly increasing; the recorder's per-frame rail displacements are given there), ``rails`` the
+    (y, z) of its two rail tops [m], ``sleepers`` their x [m] (empty: a slab), drawn as boxes of
+    ``sleeper_half`` sizes [m] under the rails."""
+
+    x: np.ndarray
+    rails: tuple[tuple[float, float], tuple[float, float]]
+    sleepers: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    sleeper_half: tuple[float, float, float] = (0.15, 1.3, 0.1)
+
+    def __post_init__(self) -> None:
+        x = np.array(self.x, dtype=np.float64)
+        if x.ndim != 1 or x.size < 2 or not np.all(np.isfinite(x)) or np.any(np.diff(x) <= 0):
+            raise ValueError("track x: need ≥ 2 finite, strictly increasing stations [m]")
+        x.setflags(write=False)
+        object.__setattr__(self, "x", x)
+        sl = np.array(self.sleepers, dtype=np.float64).ravel()
+        sl.setflags(write=False)
+        object.__setattr__(self, "sleepers", sl)
+        if len(self.rails) != 2 or any(len(r) != 2 for r in self.rails):
+            raise ValueError(f"track rails {self.rails}: expected two (y, z) [m]")
+
+    @property
+    def sleeper_z(self) -> float:
+        """Height of the sleepers' centres [m]: under the lower rail top by a rail height (0.17 m, 60E1)
+        and half a sleeper."""
+        return min(z for _, z in self.rails) - 0.172 - self.sleeper_half[2]
+
+
+@dataclass(frozen=True)
 class Scene:
     """Everything static a recording needs to know.
 
@@ -140,11 +171,15 @@ class Scene:
         ``{"deck/displacement": ["span0 mid"], "wheel/Q": ["car0 ws0 L", "car0 ws0 R"]}``. Each group is
         one entity ``series/<group>`` and one plot panel; group names must not nest.
         Units belong in the group name (e.g. ``"wheel/Q_kN"``) — rerun stores none.
+    tracks:
+        Flexible track segments drawn deformed (:class:`TrackDrawing`); each frame then gives their rail
+        and sleeper displacements.
     """
 
     bodies: tuple[BodyGeometry, ...] = ()
     bridge: BridgeGeometry | None = None
     series: dict[str, list[str]] = field(default_factory=dict)
+    tracks: tuple[TrackDrawing, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "bodies", tuple(self.bodies))
