@@ -202,3 +202,37 @@ def test_the_default_viaduct_on_the_track_layer_from_the_cli(tmp_path):
             rows[c.entity_path] = rows.get(c.entity_path, 0) + c.num_rows
     assert rows["/world/track/layer0/rails_deformed_x100"] == rows["/world/train0/car0/body"] > 50
     assert rows["/world/track/layer0/sleepers_deformed_x100"] == rows["/world/train0/car0/body"]
+
+
+@pytest.mark.slow
+def test_the_segment_ends_do_not_matter_and_the_profile_contact_runs_on_the_layer():
+    """Length rule: an ICE3 trailer at 180 km/h over a 20 m span on the library layer with the segment
+    ending 15 m (the default: 5 m of the covered range + margin 10 m) and 45 m beyond the wheels: wheel
+    loads and deck midspan equal within 1e-3 of their peaks (the rail's deflection decays as e^(−βx),
+    β ≈ 1.1 /m: e^(−16) at 15 m; measured 1e-5); ends 1 m beyond the wheels (margin −4 m, set directly:
+    below the allowed 3 m) change the wheel loads by more, so the test sees the ends. The full
+    S1002/60E1 profile contact on the same layer runs through and its mean wheel load is the car's
+    weight share within 1 %."""
+    p = load_track_layer("ballasted_UIC60", elements_per_bay=1)
+    car = load_vehicle("ICE3-TRAILER")
+    v = 50.0
+
+    def run(margin, lateral="guidance"):
+        train = Train("t", (car,), 0, 1, -1.0, SpeedProfile(speed=v))
+        T = (22.0 + train.length) / v
+        basis = _span(3000.0 - layer_mass_per_length(p))
+        model = build_model([train], basis, layer=LayerRun(p, T, margin=margin), lateral=lateral)
+        static_equilibrium(model)
+        raw = simulate(model, T, SolverSettings())
+        assert raw.status == "completed"
+        return raw, raw.q @ _mid_shape(basis)
+
+    (r10, u10), (r40, u40), (r05, u05) = run(10.0), run(40.0), run(-4.0)
+    n = min(len(r10.t), len(r40.t), len(r05.t))
+    scale = np.max(np.abs(r40.Q))
+    assert np.max(np.abs(r10.Q[:n] - r40.Q[:n])) < 1e-3 * scale, np.max(np.abs(r10.Q[:n] - r40.Q[:n])) / scale
+    assert np.max(np.abs(u10[:n] - u40[:n])) < 1e-3 * np.max(np.abs(u40)), np.max(np.abs(u10[:n] - u40[:n]))
+    assert np.max(np.abs(r05.Q[:n] - r40.Q[:n])) > 1e-3 * scale
+    prof, _ = run(10.0, "profile")
+    share = car.total_mass * GRAVITY / prof.Q.shape[1]
+    assert np.mean(prof.Q) == pytest.approx(share, rel=0.01)

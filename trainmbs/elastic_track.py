@@ -12,7 +12,8 @@ the slab's pads) rests on: under a sleeper on the bridge the deck point below it
 coordinates through the mode shapes interpolated at the sleeper's fixed position (constant coupling
 blocks −Gᵀ k B, Bᵀ k B), plus the bridge frame's translation in an earthquake; on the approaches the
 ground (the moving track body in an earthquake). The rails' self-weight and the sleepers' are loads of
-the layer.
+the layer; on the deck they are part of its dead load (its superimposed mass), from which the deck's
+modal coordinates are measured, as with rigid rails.
 
 The wheels act on the rails: each contact's rail point is the rail element's Hermite interpolation at the
 wheel (``bridges.track_layer.rail_weights``; lateral at the rail top = v − h·θx with the rail's
@@ -193,6 +194,12 @@ class ElasticSupport(RigidSupport, Feature):
         up[(layer.dof_table[:, 3] == 1)] = 1.0           # w of rails and sleepers
         f = np.zeros(size)
         f[:n] = -GRAVITY * (layer.M @ up)
+        # the layer's weight is part of the deck's dead load (in its superimposed mass), which the modal
+        # coordinates are measured from, as with rigid rails: the base receives, as a constant load, the
+        # opposite of what the ballast hands it under that weight, so the weight leaves the deck at rest
+        # (the layer alone settles on its supports)
+        q_sw = spsolve(layer.K.tocsc(), f[:n])
+        f[n:] = -(B.T @ (att.k * (att.G @ q_sw)))
         rail = mbs.AddNode(eii.NodeGenericODE2(name=f"track{track}.rails", numberOfODE2Coordinates=nr,
                                                referenceCoordinates=[0.0] * nr, initialCoordinates=[0.0] * nr,
                                                initialCoordinates_t=[0.0] * nr))
