@@ -314,18 +314,11 @@ def test_modal_basis_runs_the_fast_modal_path_like_the_girder_solver():
 def test_modal_basis_as_exudyn_ffrf_body():
     """The basis builds an Exudyn FFRF body (frame held): its linearised eigenvalues are the
     girder's frequencies (as tests/test_ffrf_body.py for the straight spine)."""
-    import exudyn as exu
-    from bridges.ffrf import add_bridge
+    from ffrf_eigen import ffrf_frequencies
 
     model = girder(100.0, elements=20, section=RIGID)
     basis = build_curved_basis(model, curved_modes(model, 8), DECK, RAILS)
-    sc = exu.SystemContainer()
-    mbs = sc.AddSystem()
-    add_bridge(mbs, basis)
-    mbs.Assemble()
-    values, _ = mbs.ComputeODE2Eigenvalues(computeComplexEigenvalues=False, useAbsoluteValues=True)
-    f = np.sqrt(np.abs(values)) / (2 * np.pi)
-    np.testing.assert_allclose(np.sort(f[f > 0.1])[:8], basis.frequencies, rtol=1e-6)
+    np.testing.assert_allclose(ffrf_frequencies(basis, 8), basis.frequencies, rtol=1e-6)
 
 
 def test_modal_basis_needs_a_rigid_section():

@@ -8,14 +8,14 @@ quadrature that produces them.
 """
 import math
 
-import exudyn as exu
 import numpy as np
 
 from bridges import BridgeDefinition, Damping, ModeSelection, Section, Track
 from bridges.beam_model import BeamModel, build_beam_basis
-from bridges.ffrf import add_bridge
 from bridges.modal_basis import ffrf_from_mass_matrix
 from bridges.reduction import support_fixed_modes
+
+from ffrf_eigen import ffrf_frequencies
 
 DEFN = BridgeDefinition(spans=(24.0,), section=Section(shape="box", width=4.0, height=2.0),
                         superimposed_mass=3000.0, superimposed_width=3.0, modes=ModeSelection(count=8),
@@ -24,15 +24,8 @@ DEFN = BridgeDefinition(spans=(24.0,), section=Section(shape="box", width=4.0, h
 
 def test_exudyn_eigenvalues_equal_fe_frequencies():
     basis = build_beam_basis(DEFN)
-    sc = exu.SystemContainer()
-    mbs = sc.AddSystem()
-    add_bridge(mbs, basis)
-    mbs.Assemble()
     # undamped eigenvalues of the constrained system (frame fixed by the generic joint)
-    values, _ = mbs.ComputeODE2Eigenvalues(computeComplexEigenvalues=False, useAbsoluteValues=True)
-    f = np.sqrt(np.abs(values)) / (2 * np.pi)
-    f = np.sort(f[f > 0.1])[: basis.n_modes]
-    assert np.allclose(f, basis.frequencies, rtol=1e-6)
+    assert np.allclose(ffrf_frequencies(basis, basis.n_modes), basis.frequencies, rtol=1e-6)
 
 
 def test_floating_frame_inertia_terms_from_section_integrals():
