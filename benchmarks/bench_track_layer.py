@@ -55,7 +55,8 @@ def main() -> None:
             extra = ", ".join(f"{k} {list(v.values())[0]:.4g}" for k, v in outputs.items() if k != "bogie_acceleration")
             print(f"{name:16s} {args.cars} cars: solve {solve:7.2f} s, {1e3 * solve / s['steps']:6.2f} ms/step, "
                   f"RTF {s['simulated_s'] / solve:.3f}, dQ/Q {s['wheel_unloading_max']['dQ_over_Q']:.4f}, "
-                  f"deck acc {s['deck']['acceleration_max_m_s2'] if 'acceleration_max_m_s2' in s['deck'] else s['deck']}"
+                  f"deck acc {s['deck']['peak_acceleration_m_s2']:.4f} m/s², DAF span0 mid "
+                  f"{s['deck']['daf']['span0.mid.uz']:.4f}"
                   + (f"; {extra}" if extra else ""), flush=True)
 
 
