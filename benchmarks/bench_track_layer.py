@@ -6,7 +6,7 @@ process one after the other, and prints the wall time of the solve, ms/step, the
 the deck acceleration peak and the layer's peaks.
 
     python benchmarks/bench_track_layer.py                      # 8-car default, 1 ms
-    python benchmarks/bench_track_layer.py --cars 2 --steps 0.001,0.0005
+    python benchmarks/bench_track_layer.py --cars 2 --steps 0.001,0.0005 --methods condensed,coupled
 """
 from __future__ import annotations
 
@@ -23,15 +23,16 @@ CONSIST = ["ICE3-MOTOR", "ICE3-TRAILER", "ICE3-MOTOR", "ICE3-TRAILER", "ICE3-TRA
            "ICE3-MOTOR"]
 
 
-def scenario(cars: int, layer: str, step: float) -> str:
-    """The default scenario's text with ``cars`` cars, ``layer`` ("" = rigid) and solver step [s]."""
+def scenario(cars: int, layer: str, step: float, method: str = "condensed") -> str:
+    """The default scenario's text with ``cars`` cars, ``layer`` ("" = rigid, solved by ``method``) and
+    solver step [s]."""
     text = default_scenario_path().read_text()
     if cars < 8:
         text = text.replace('consist = "ICE3-8"', f"cars = {json.dumps(CONSIST[:cars])}")
     text = text.replace("plots = true", "plots = false\nrecording = false")
     text += f"\n[solver]\nstep = {step}\n"
     if layer:
-        text += f'\n[track]\nlayer = "{layer}"\nelements_per_bay = 1\n'
+        text += f'\n[track]\nlayer = "{layer}"\nmethod = "{method}"\nelements_per_bay = 1\n'
     return text
 
 
@@ -40,12 +41,14 @@ def main() -> None:
     ap.add_argument("--cars", type=int, default=8)
     ap.add_argument("--layer", default="ballasted_UIC60")
     ap.add_argument("--steps", default="0.001", help="solver steps [s] of the layer runs, comma-separated")
+    ap.add_argument("--methods", default="condensed", help="layer methods, comma-separated: condensed, coupled")
     args = ap.parse_args()
-    runs = [("rigid", "", 0.001)] + [(f"layer h={h}", args.layer, float(h)) for h in args.steps.split(",")]
+    runs = [("rigid", "", 0.001, "")] + [(f"{m} h={h}", args.layer, float(h), m) for m in args.methods.split(",")
+                                         for h in args.steps.split(",")]
     with tempfile.TemporaryDirectory() as tmp:
-        for name, layer, h in runs:
+        for name, layer, h, method in runs:
             f = Path(tmp) / "s.toml"
-            f.write_text(scenario(args.cars, layer, h))
+            f.write_text(scenario(args.cars, layer, h, method))
             out = Path(tmp) / name.replace(" ", "_")
             subprocess.run([sys.executable, "-m", "trainmbs", "run", str(f), "--out", str(out)], check=True,
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

@@ -36,10 +36,11 @@ def _zimmermann(p):
     return k, beta, eta
 
 
-def test_a_standing_car_deflects_the_rails_as_zimmermanns_beam():
+@pytest.mark.parametrize("method", ["condensed", "coupled"])
+def test_a_standing_car_deflects_the_rails_as_zimmermanns_beam(method):
     """An ICE3 trailer standing on the ballasted layer (no bridge): its wheel loads carry its weight
-    (1e-6, static equilibrium), and the rail deflection under every wheel — read from the Exudyn rail
-    coordinates at the contact points — equals the superposition Σ_j Q_j η(x_i − x_j) of Zimmermann's
+    (1e-6, static equilibrium), and the rail deflection under every wheel — from the layer's coordinates
+    (the condensed solution's, and the coupled Exudyn body's) at the contact points — equals the superposition Σ_j Q_j η(x_i − x_j) of Zimmermann's
     influence line over the wheels on that rail plus the layer's self-weight sag, within 3 % (the continuous model of the 0.55 m
     supports differs from the discrete one by ~0.1 % under a sleeper and ~2 % mid-bay, where the
     wheels stand at arbitrary positions; test_track_layer checks the FE rail against it at 2 %).
@@ -47,16 +48,14 @@ def test_a_standing_car_deflects_the_rails_as_zimmermanns_beam():
     p = load_track_layer("ballasted_UIC60", elements_per_bay=1)
     car = load_vehicle("ICE3-TRAILER")
     train = Train("t", (car,), 0, 1, 0.0, SpeedProfile(speed=0.0))
-    model = build_model([train], None, layer=LayerRun(p, 0.1))
+    model = build_model([train], None, layer=LayerRun(p, 0.1, method=method))
     static_equilibrium(model)
     el = model.element
     el.evaluate()
     Q = -el.force[:, 2]
     assert Q.sum() == pytest.approx(car.total_mass * GRAVITY, rel=1e-6)
     layer = model.support.layers[0]
-    q = model.support.system.q()
-    i0 = model.mbs.GetNodeODE2Index(layer.rail_node)
-    qr = q[i0:i0 + layer.n_rail]
+    qr = model.support.layer_coordinates(0)
     s = model.rail_contacts.positions(0.0)
     rails = np.array([c.rail for c in model.contacts])
     k, _, eta = _zimmermann(p)
@@ -140,6 +139,37 @@ def test_a_stiff_layer_converges_to_the_rigidly_attached_rails():
     scale = np.max(np.abs(Qr))
     assert np.max(np.abs(Ql - Qr)) < 0.01 * scale, np.max(np.abs(Ql - Qr)) / scale
     assert np.max(np.abs(Qs - Qr)) > 0.01 * scale                  # the library layer is told apart
+
+
+@pytest.mark.slow
+def test_the_condensed_layer_equals_the_coupled_body():
+    """The same run — an ICE3 trailer at 180 km/h over a 20 m span on the library layer — with the layer
+    condensed onto the wheels and the deck each step (trainmbs.condensed_track: the layer integrated by
+    its own generalized-α, Green's function between the rail points, one factorization) and as one
+    Exudyn body with them (trainmbs.elastic_track: Exudyn's integration of the whole system): wheel
+    loads within 0.5 % of their peak (measured 0.24 % in the first steps from the start at rest, 0.04 %
+    after 20 ms; the rail points' own 1 kg and the convective rate's discretisation differ), the deck's
+    modal coordinates within 0.1 % (measured 1e-5), and the layer's rail displacement histories alike."""
+    p = load_track_layer("ballasted_UIC60", elements_per_bay=1)
+    car = load_vehicle("ICE3-TRAILER")
+    v = 50.0
+    out = {}
+    for method in ("condensed", "coupled"):
+        train = Train("t", (car,), 0, 1, -1.0, SpeedProfile(speed=v))
+        T = (22.0 + train.length) / v
+        basis = _span(3000.0 - layer_mass_per_length(p))
+        model = build_model([train], basis, layer=LayerRun(p, T, method=method))
+        static_equilibrium(model)
+        raw = simulate(model, T, SolverSettings())
+        assert raw.status == "completed"
+        out[method] = raw
+    a, b = out["condensed"], out["coupled"]
+    n = min(len(a.t), len(b.t))
+    scale = np.max(np.abs(b.Q))
+    assert np.max(np.abs(a.Q[:n] - b.Q[:n])) < 5e-3 * scale, np.max(np.abs(a.Q[:n] - b.Q[:n])) / scale
+    assert np.max(np.abs(a.q[:n] - b.q[:n])) < 1e-3 * np.max(np.abs(b.q)), np.max(np.abs(a.q[:n] - b.q[:n]))
+    ua, ub = a.outputs["rail_displacement"].values[:n], b.outputs["rail_displacement"].values[:n]
+    assert np.nanmax(np.abs(ua - ub)) < 5e-3 * np.nanmax(np.abs(ub)), np.nanmax(np.abs(ua - ub)) / np.nanmax(np.abs(ub))
 
 
 def test_track_section_checks_its_input(tmp_path):

@@ -35,6 +35,7 @@ from .rail_contacts import ContactInfo, ElementContact, Irregularity, RailContac
 from .train_element import TrainElement, TrainElementStep
 from .solver_settings import SolverSettings
 from .track_geometry import TrackGeometry
+from .condensed_track import CondensedSupport
 from .elastic_track import ElasticSupport, LayerRun
 from .track_support import RigidSupport, TrackSupport
 from .vehicle_kinds import GRAVITY, BodyInfo, CarModel, Placement, kind_of
@@ -169,9 +170,11 @@ def build_model(trains: list[Train], basis: ModalBasis | None, irregularity: Irr
     if layer is None:
         support = RigidSupport(mbs, bridge, basis)
     else:
-        support = ElasticSupport(mbs, bridge, basis, layer.params, layer.segments(trains),
-                                 frame_node=bridge.frame_node if (bridge is not None and ground_motion is not None) else None,
-                                 track_node=track_node, points=layer.points)
+        cls_support = CondensedSupport if layer.method == "condensed" else ElasticSupport
+        extra = {"spectral_radius": layer.spectral_radius} if layer.method == "condensed" else {}
+        support = cls_support(mbs, bridge, basis, layer.params, layer.segments(trains),
+                              frame_node=bridge.frame_node if (bridge is not None and ground_motion is not None) else None,
+                              track_node=track_node, points=layer.points, **extra)
     model = Model(sc, mbs, basis, bridge, ground, trains, support,
                   RailContacts(mbs, trains, support, irregularity), MovingForces(mbs, trains, support, bridge),
                   None, [], irregularity=irregularity, ground_motion=ground_motion,   # type: ignore[arg-type]
@@ -279,7 +282,7 @@ def _add_contacts(model: Model, pending: list) -> None:
                                    modal_node=bridge.modal_node if bridge is not None else None,
                                    track_node=track_node,
                                    frame_node=bridge.frame_node if (bridge is not None and model.ground_motion is not None) else None,
-                                   rail_nodes=model.support.rail_nodes())
+                                   rail_nodes=model.support.rail_nodes(len(rows)))
     model.support.attach(model.element.rail_offsets)
     model.rail_contacts.element = model.element
     i = 0

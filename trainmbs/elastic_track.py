@@ -71,12 +71,16 @@ class LayerBody:
 @dataclass(frozen=True)
 class LayerRun:
     """The track layer of a run: parameters, the run's end time [s] (the segment covers every wheel
-    position until then), ``margin`` [m] beyond them and the history ``points`` [m]."""
+    position until then), ``margin`` [m] beyond them, the history ``points`` [m], and how it is solved:
+    ``method`` "coupled" (one Exudyn body with the deck and the wheels) or "condensed"
+    (``trainmbs.condensed_track``, with the run's generalized-α ``spectral_radius``)."""
 
     params: TrackLayerParams
     end_time: float
     margin: float = 10.0
     points: tuple[float, ...] = ()
+    method: str = "condensed"
+    spectral_radius: float = 0.8
 
     def segments(self, trains: list[Train]) -> dict[int, tuple[float, float]]:
         """[x0, x1] [m] of each track the trains use."""
@@ -229,8 +233,8 @@ class ElasticSupport(RigidSupport, Feature):
         return wheel_load * self._compliance
 
     # --- the wheels on the rails ------------------------------------------------------------------
-    def rail_nodes(self) -> list[tuple[int, int]]:
-        """(node, coordinates) of every layer's rail node, for the contact element."""
+    def rail_nodes(self, n_contacts: int = 0) -> list[tuple[int, int]]:
+        """(node, coordinates) of every layer's rail node, for the contact element (of ``n_contacts``)."""
         return [(lb.rail_node, lb.n_rail) for lb in self.layers]
 
     def attach(self, offsets: list[int]) -> None:
@@ -251,7 +255,7 @@ class ElasticSupport(RigidSupport, Feature):
         return layer, rail, x0, le, nn, r0, qoff, head
 
     def place(self, element, contacts: list, s: np.ndarray, sdot: np.ndarray, dr: np.ndarray, dry: np.ndarray,
-              static: bool) -> None:
+              static: bool, t: float = 0.0) -> None:
         """Every contact on a layer acts on its rail at s [m] (rates ṡ [m/s], irregularity slopes dr,
         dry): the rail columns and weights of the element under the wheel, the convective rates with
         the rail's slope at the step start (``contact_kernel.place_on_layers``)."""
@@ -281,6 +285,10 @@ class ElasticSupport(RigidSupport, Feature):
             self._object_index.append(np.concatenate([
                 mbs.GetNodeODE2Index(nd) + np.arange(len(mbs.GetNode(nd)["referenceCoordinates"])) for nd in nodes]))
         self._history_maps()
+
+    def layer_coordinates(self, i: int) -> np.ndarray:
+        """Layer i's coordinates now (rails then sleepers, ``bridges.track_layer`` numbering) [m, rad]."""
+        return self.system.q()[self._object_index[i][:self.layers[i].layer.n_dofs]]
 
     # --- drawing --------------------------------------------------------------------------------
     def vertical_displacements(self, q: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -320,7 +328,7 @@ class ElasticSupport(RigidSupport, Feature):
         for i, lb in enumerate(self.layers):
             L = lb.layer
             pts = [x for j, x in self.output_points() if j == i]
-            size = len(self._object_index[i])
+            size = self._history_size(i)
             rows_u = []
             for x in pts:
                 node = int(np.argmin(np.abs(L.node_x - x)))
@@ -348,11 +356,18 @@ class ElasticSupport(RigidSupport, Feature):
             return
         self._store(float(self.mbs.systemData.GetTime(exu.ConfigurationType.StartOfStep)))
 
-    def _store(self, t: float) -> None:
+    def _history_size(self, i: int) -> int:
+        """Coordinates of layer i's object (the history maps' columns)."""
+        return len(self._object_index[i])
+
+    def _layer_vectors(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """Per layer: its object's coordinates, rates and accelerations now."""
         q, qt, qdd = self.system.q(), self.system.qt(), self.system.qdd()
+        return [(q[idx], qt[idx], qdd[idx]) for idx in self._object_index]
+
+    def _store(self, t: float) -> None:
         u, acc, pad, bal = [], [], [], []
-        for idx, (U, (Pk, Pc), (Bk, Bc)) in zip(self._object_index, self._maps):
-            z, zt, ztt = q[idx], qt[idx], qdd[idx]
+        for (z, zt, ztt), (U, (Pk, Pc), (Bk, Bc)) in zip(self._layer_vectors(), self._maps):
             u.append(U @ z), acc.append(U @ ztt)
             pad.append(Pk @ z + Pc @ zt), bal.append(Bk @ z + Bc @ zt)
         self.record.append(t, u=np.concatenate(u), acc=np.concatenate(acc), pad=np.concatenate(pad),

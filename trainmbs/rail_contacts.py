@@ -148,7 +148,7 @@ class RailContacts(Feature):
         ck.place_contacts(s_c, sdot, line, seg, x0, x1, first, deck, anchor, rest, radius, *irr,
                           el.points, el.shapes, qm, el.nm, el.on, el.nodes, el.w, el.pref, el.off, el.conv, el.m0, el.t0,
                           el.f0, el.rc, el.rw)
-        self.support.place(el, self.contacts, s_c, sdot, irr[1], irr[3], static)
+        self.support.place(el, self.contacts, s_c, sdot, irr[1], irr[3], static, t)
         self._ry, self._ry_rate = irr[2], sdot * irr[3]
         # the wheels move with their train's reference, also in static solutions (the velocity the
         # creepages see); straight tracks along x

@@ -70,7 +70,7 @@ def _tracks(model: Model) -> tuple[TrackDrawing, ...]:
         rails = model.geometry(lb.track).rails
         L = lb.layer
         out.append(TrackDrawing(x=L.node_x, rails=((rails[0].y, rails[0].z), (rails[1].y, rails[1].z)),
-                                sleepers=L.sleeper_x if lb.sleeper_node is not None else np.zeros(0)))
+                                sleepers=L.sleeper_x if L.params.kind == "ballasted" else np.zeros(0)))
     return tuple(out)
 
 

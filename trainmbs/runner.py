@@ -275,7 +275,8 @@ def run_trains(scenario: str | Path | Scenario | None, out: str | Path,
     model = build_model(trains, basis, irregularity=IrregularityHook(profiles) if profiles else None,
                         tread=sc.run.tread, spin=sc.run.spin, lateral=sc.run.lateral, ground_motion=drive,
                         support_drives=supports,
-                        layer=LayerRun(layer_params, end, sc.track.margin, sc.track.points) if layer_params else None)
+                        layer=LayerRun(layer_params, end, sc.track.margin, sc.track.points, sc.track.method,
+                                       sc.solver.spectral_radius) if layer_params else None)
     t1 = time.perf_counter()
     try:
         static_equilibrium(model)

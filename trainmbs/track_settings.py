@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 from bridges.base.errors import DefinitionError
 from bridges.base.schema import check, spec
@@ -19,7 +20,10 @@ from bridges.track_layer import TrackLayerParams, load_track_layer
 
 @dataclass(frozen=True)
 class TrackSettings:
-    """``layer``: a library name ("" = rigid rails); ``library``: a user library TOML (relative to the
+    """``layer``: a library name ("" = rigid rails); ``method``: how it is solved — "condensed" (the
+    layer integrated on its own and condensed onto the wheels and the deck each step:
+    ``trainmbs.condensed_track``) or "coupled" (one Exudyn body with the deck and the wheels:
+    ``trainmbs.elastic_track``; the reference, ~10–50× slower); ``library``: a user library TOML (relative to the
     scenario; "" = the shipped one); ``elements_per_bay``: rail elements between sleepers (0 = the
     library's); ``margin`` [m]: layer beyond the first and last wheel positions of the run (the rail's
     deflection decays as e^(−βx), β ≈ 1 /m on ballast: 10 m leaves < 1e-4 of it at the segment's fixed
@@ -29,6 +33,7 @@ class TrackSettings:
     midspan and every span joint of the bridge)."""
 
     layer: str = ""
+    method: Literal["condensed", "coupled"] = "condensed"
     library: str = ""
     elements_per_bay: int = spec(0, ge=0, le=16)
     margin: float = spec(10.0, unit="m", ge=3.0, le=1000.0)

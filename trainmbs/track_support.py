@@ -33,14 +33,14 @@ class TrackSupport(Protocol):
     def modal_state(self, static: bool) -> np.ndarray:
         """The deck's modal coordinates at the step start (zeros in static solutions)."""
 
-    def rail_nodes(self) -> list[tuple[int, int]]:
-        """(node, coordinates) of flexible rails the contacts act on (none for rigid rails)."""
+    def rail_nodes(self, n_contacts: int = 0) -> list[tuple[int, int]]:
+        """(node, coordinates) of flexible rails the ``n_contacts`` contacts act on (none for rigid rails)."""
 
     def attach(self, offsets: list[int]) -> None:
         """The offsets of :meth:`rail_nodes` in the contact element."""
 
     def place(self, element, contacts: list, s: np.ndarray, sdot: np.ndarray, dr: np.ndarray, dry: np.ndarray,
-              static: bool) -> None:
+              static: bool, t: float = 0.0) -> None:
         """After the rigid placement: put contacts that stand on flexible rails onto them."""
 
     def finish(self) -> None:
@@ -78,7 +78,7 @@ class RigidSupport:
         i0 = self._modal_index
         return self.system.q()[i0:i0 + n]
 
-    def rail_nodes(self) -> list[tuple[int, int]]:
+    def rail_nodes(self, n_contacts: int = 0) -> list[tuple[int, int]]:
         """Rigid rails: no rail coordinates."""
         return []
 
@@ -86,7 +86,7 @@ class RigidSupport:
         """Rigid rails: nothing to attach."""
 
     def place(self, element, contacts: list, s: np.ndarray, sdot: np.ndarray, dr: np.ndarray, dry: np.ndarray,
-              static: bool) -> None:
+              static: bool, t: float = 0.0) -> None:
         """Rigid rails: the rigid placement stands."""
 
     def finish(self) -> None:
