@@ -4,6 +4,7 @@ attached rails, and the [track] scenario section's input checks."""
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -266,3 +267,30 @@ def test_the_segment_ends_do_not_matter_and_the_profile_contact_runs_on_the_laye
     prof, _ = run(10.0, "profile")
     share = car.total_mass * GRAVITY / prof.Q.shape[1]
     assert np.mean(prof.Q) == pytest.approx(share, rel=0.01)
+
+
+@pytest.mark.slow
+def test_the_condensed_layer_equals_the_coupled_body_in_an_earthquake(tmp_path):
+    """examples/quake.toml (one ICE3 car over the 2 × 20 m viaduct in a synthetic 0.2 g lateral and
+    vertical earthquake) on the ballasted layer, condensed and coupled, from `run_trains`: the deck and
+    the approach ground move the ballast (the frame's and the track body's translations in the
+    condensed element), the run flushes its files mid-run (a flush inside a step must not advance the
+    condensed layer); wheel loads within 0.2 % and lateral wheel forces within 1 % of their peaks
+    (measured 0.045 % and 0.14 %), ΔQ/Q and the deck acceleration peak within 0.5 %."""
+    import xarray as xr
+    from trainmbs.runner import run_trains
+    from trainmbs.scenario import load_scenario
+    sc, base = load_scenario(Path(__file__).resolve().parents[1] / "examples" / "quake.toml")
+    out = {}
+    for method in ("condensed", "coupled"):
+        s = dataclasses.replace(sc, track=TrackSettings(layer="ballasted_UIC60", method=method, elements_per_bay=1),
+                                output=dataclasses.replace(sc.output, plots=False, recording=False))
+        summary = run_trains(s, tmp_path / method, base=base)
+        out[method] = (summary, xr.open_dataset(tmp_path / method / "timeseries.nc"))
+    (sa, a), (sb, b) = out["condensed"], out["coupled"]
+    n = min(a.sizes["time"], b.sizes["time"])
+    for v, tol in (("Q", 2e-3), ("Y", 1e-2)):
+        A, B = a[v].values[:n], b[v].values[:n]
+        assert np.nanmax(np.abs(A - B)) < tol * np.nanmax(np.abs(B)), (v, np.nanmax(np.abs(A - B)) / np.nanmax(np.abs(B)))
+    assert sa["wheel_unloading_max"]["dQ_over_Q"] == pytest.approx(sb["wheel_unloading_max"]["dQ_over_Q"], rel=5e-3)
+    assert sa["deck"]["peak_acceleration_m_s2"] == pytest.approx(sb["deck"]["peak_acceleration_m_s2"], rel=5e-3)

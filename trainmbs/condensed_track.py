@@ -78,6 +78,7 @@ class CondensedSupport(ElasticSupport):
         self._last: list[dict] = []
         self.n_contacts = 0
         self.object = None
+        self._element = None
 
     # --- building -------------------------------------------------------------------------------
     def _add_layer(self, track: int, x0: float, x1: float) -> LayerBody:
@@ -102,6 +103,9 @@ class CondensedSupport(ElasticSupport):
         """The rail-point node: two coordinates (lateral, vertical) per contact."""
         self.n_contacts = n_contacts
         n = 2 * n_contacts
+        self.rail_point_node = None
+        if not n:
+            return []
         self.rail_point_node = self.mbs.AddNode(eii.NodeGenericODE2(
             name="track.rail_points", numberOfODE2Coordinates=n, referenceCoordinates=[0.0] * n,
             initialCoordinates=[0.0] * n, initialCoordinates_t=[0.0] * n))
@@ -110,11 +114,13 @@ class CondensedSupport(ElasticSupport):
     def attach(self, offsets: list[int]) -> None:
         """The rail points' offset in the contact element; the condensed element over the rail points
         and the base nodes."""
-        self.r0 = offsets[0]
+        self.r0 = offsets[0] if offsets else -1
         nodes, nb, _, _ = self._base_columns()
         self.nb = nb
         size = 2 * self.n_contacts + nb
         self.size = size
+        if not size:                 # no wheel on the rails and nothing under them that moves
+            return
         self._Kc, self._Dc, self._f0 = np.zeros((size, size)), np.zeros((size, size)), np.zeros(size)
         m = np.zeros(size)
         m[:2 * self.n_contacts] = RAIL_POINT_MASS
@@ -122,7 +128,7 @@ class CondensedSupport(ElasticSupport):
         mc.SetWithSparseMatrixCSR(size, size, np.column_stack((np.arange(2 * self.n_contacts),) * 2
                                                               + (m[:2 * self.n_contacts],)))
         self.object = self.mbs.AddObject(eii.ObjectGenericODE2(
-            name="track.condensed", nodeNumbers=[self.rail_point_node] + nodes, massMatrix=mc,
+            name="track.condensed", nodeNumbers=([self.rail_point_node] if self.n_contacts else []) + nodes, massMatrix=mc,
             forceUserFunction=self._force, jacobianUserFunction=self._jacobian,
             visualization=eii.VObjectGenericODE2(show=False)))
 
@@ -200,6 +206,8 @@ class CondensedSupport(ElasticSupport):
             self._contact_tables(contacts)
             self._contact_layers = True
         self._element = element
+        if self.object is None:
+            return
         on = self._layer_of >= 0
         idx = np.flatnonzero(on)
         element.rc[idx, :] = -1
@@ -208,10 +216,10 @@ class CondensedSupport(ElasticSupport):
         element.rc[idx, 1] = self.r0 + 2 * idx + 1
         element.rw[idx, 1, 0] = 1.0
         element.rw[idx, 2, 1] = 1.0
-        # the rail point's own velocity is its total rate (the rail's slope under the moving wheel
-        # included): only the irregularity's convective rate is added
+        # the irregularity's convective rate; the rail's own velocity terms follow in _setup
         element.conv[idx, 0] = sdot[idx] * dry[idx]
         element.conv[idx, 1] = sdot[idx] * dr[idx]
+        self._sdot = sdot
         sd = self.mbs.systemData
         if static:
             h = 0.0
@@ -230,14 +238,14 @@ class CondensedSupport(ElasticSupport):
         if self._t_state is not None and t0 <= self._t_state + 1e-12:
             return
         q, qt = self.system.q(), self.system.qt()
-        F = element.force[:, 1:3]
         am, af, beta, gamma = self._alpha
         new = []
         for i, (lb, last) in enumerate(zip(self.layers, self._last)):
             z, zt = q[self._base_index], qt[self._base_index]
             d = last["data"]
+            F = self._rail_forces(last, q, z, zt)
             f = np.zeros(lb.layer.n_dofs)
-            np.add.at(f, last["dofs"].ravel(), np.einsum("ikc,ik->ic", last["W"], F[last["contacts"]]).ravel())
+            np.add.at(f, last["dofs"].ravel(), np.einsum("ikc,ik->ic", last["W"], F).ravel())
             x = last["x_free"] + d.cq * d.lu.solve(f) + d.U @ z + d.Uc @ zt
             if self._state is None:           # from the static solution: at rest
                 zero = np.zeros_like(x)
@@ -250,6 +258,17 @@ class CondensedSupport(ElasticSupport):
             new.append({"x": x, "v": v, "xdd": xdd, "a": a})
         self._state = new
         self._t_state = t0
+
+    def _rail_forces(self, last: dict, q: np.ndarray, z: np.ndarray, zt: np.ndarray) -> np.ndarray:
+        """The forces (lateral, vertical) [N] the condensed element applied to the rail under each
+        contact of a layer at the state q (its rail points), z, ż: C⁻¹(r − r_free − P z − Q ż), what the
+        layer itself received (not the contact forces, which differ by the rail points' own inertia)."""
+        r = q[self._rail_index_of(last["R"])]
+        return (last["Ci"] @ (r - last["r_free"] - last["P"] @ z - last["Q"] @ zt)).reshape(-1, 2)
+
+    def _rail_index_of(self, R: np.ndarray) -> np.ndarray:
+        """System indices of the rail-point coordinates R (the condensed element's first rows)."""
+        return self.mbs.GetNodeODE2Index(self.rail_point_node) + R
 
     def _setup(self, s: np.ndarray, h: float, static: bool) -> None:
         """The condensed element's matrices for the coming step (h [s]; static: H = K⁻¹)."""
@@ -273,9 +292,9 @@ class CondensedSupport(ElasticSupport):
                 v_hat = st["v"] + h * (1 - gamma) * st["a"] + h * gamma * (af * st["xdd"] - am * st["a"]) / (1 - am)
                 x_free = x_hat + d.cq * d.lu.solve(lb.f_gravity - L.D @ v_hat - L.K @ x_hat)
             le = L.node_x[1] - L.node_x[0]
-            W, dofs, elem = _weights(s[cont], self._rail_of[cont], L.x0, le, L.n_nodes, self.params.rail.head_height)
+            W, dW, dofs, elem = _weights(s[cont], self._rail_of[cont], L.x0, le, L.n_nodes, self.params.rail.head_height)
             C = _compliance(W, elem, self._rail_of[cont], int(L.params.elements_per_bay), d.table, d.reach)
-            Ci = np.linalg.inv(C)
+            Ci = np.linalg.inv(C) if C.size else C
             r_free = np.einsum("ikc,ic->ik", W, x_free[dofs]).ravel()
             P = np.einsum("ikc,icb->ikb", W, d.U[dofs]).reshape(2 * len(cont), -1)
             Q = np.einsum("ikc,icb->ikb", W, d.Uc[dofs]).reshape(2 * len(cont), -1)
@@ -298,25 +317,41 @@ class CondensedSupport(ElasticSupport):
                 Dc[np.ix_(Z, Z)] += EtCi @ Q - (d.Nc - BcB)
             f0[R] += Ci @ r_free
             f0[Z] += fz0 - EtCi @ r_free
+            # the rail point's material velocity over the step is affine in its position: W ẋ = ρ r +
+            # W(v̂ − ρ x̂); the contact law adds the convective rate ṡ·W′x of the rail's slope at the step
+            # start (and the irregularity's, already in conv)
+            el = self._element
+            if static:
+                el.vpos[cont] = 0.0
+            else:
+                rho = d.cv / d.cq
+                x0_ = self._state[i]["x"] if self._state is not None else x_free
+                vm = np.einsum("ikc,ic->ik", W, v_hat[dofs] - rho * x_hat[dofs])
+                slope = np.einsum("ikc,ic->ik", dW, x0_[dofs])
+                el.vpos[cont] = rho
+                el.conv[cont] += vm + self._sdot[cont, None] * slope
             self._last.append({"data": d, "x_free": x_free, "x_hat": x_hat, "v_hat": v_hat, "W": W, "dofs": dofs,
-                               "contacts": cont})
+                               "contacts": cont, "R": R, "Ci": Ci, "r_free": r_free, "P": P, "Q": Q})
 
     def assembled(self) -> None:
         """After Assemble: the base coordinates' indices; the static condensation at the start."""
         RigidSupportAssembled = super(ElasticSupport, self)
         RigidSupportAssembled.assembled()
         mbs = self.mbs
-        nodes = mbs.GetObject(self.object)["nodeNumbers"][1:]
+        nodes = [] if self.object is None else mbs.GetObject(self.object)["nodeNumbers"][1 if self.n_contacts else 0:]
         self._base_index = np.concatenate([mbs.GetNodeODE2Index(nd) + np.arange(len(mbs.GetNode(nd)["referenceCoordinates"]))
                                            for nd in nodes]) if nodes else np.zeros(0, int)
         self._object_index = [None] * len(self.layers)
         self._history_maps()
 
     def finish(self) -> None:
-        """After the solve: the layer's state at the end of the last step, then its final record."""
-        if self._maps and self._last and self._state is not None:
-            self._element.evaluate()
-            self._advance(self._element, float(self.mbs.systemData.GetTime()))
+        """After the solve: the layer's state at the end of the last step, then its final record. Called
+        inside a step too (the histories of a flush, from the step hook): the step's end state does
+        not exist yet then (the current coordinates are still the step start's), so nothing is done."""
+        if not (self._maps and self._last and self._state is not None and self._element is not None) \
+                or self.inside_step():
+            return
+        self._advance(self._element, float(self.mbs.systemData.GetTime()))
         super().finish()
 
     def layer_coordinates(self, i: int) -> np.ndarray:
@@ -324,13 +359,13 @@ class CondensedSupport(ElasticSupport):
         under the contact forces now."""
         if self._state is not None:
             return self._state[i]["x"]
-        el = self._element
-        el.evaluate()
         last = self._last[i]
         d = last["data"]
+        q = self.system.q()
+        z = q[self._base_index]
+        F = self._rail_forces(last, q, z, np.zeros_like(z))
         f = np.zeros(self.layers[i].layer.n_dofs)
-        np.add.at(f, last["dofs"].ravel(), np.einsum("ikc,ik->ic", last["W"], el.force[last["contacts"], 1:3]).ravel())
-        z = self.system.q()[self._base_index]
+        np.add.at(f, last["dofs"].ravel(), np.einsum("ikc,ik->ic", last["W"], F).ravel())
         return last["x_free"] + d.cq * d.lu.solve(f) + d.U @ z
 
     # --- states for histories and drawing --------------------------------------------------------
@@ -361,18 +396,19 @@ class CondensedSupport(ElasticSupport):
 
 
 def _weights(s: np.ndarray, rails: np.ndarray, x0: float, le: float, nn: int, head: float):
-    """Per contact: W (2 × 10) of (lateral at the rail top, vertical) on its rail element, the element's
-    ten layer dofs and the element index."""
+    """Per contact: W (2 × 10) of (lateral at the rail top, vertical) on its rail element and their
+    x-derivatives dW [1/m], the element's ten layer dofs and the element index."""
     n = len(s)
     W = np.zeros((n, 2, 10))
+    dW = np.zeros((n, 2, 10))
     dofs = np.zeros((n, 10), np.int64)
     elem = np.zeros(n, np.int64)
-    _fill_weights(np.asarray(s, float), rails, x0, le, nn, head, W, dofs, elem)
-    return W, dofs, elem
+    _fill_weights(np.asarray(s, float), rails, x0, le, nn, head, W, dW, dofs, elem)
+    return W, dW, dofs, elem
 
 
 @nb.njit(cache=True)
-def _fill_weights(s, rails, x0, le, nn, head, W, dofs, elem):
+def _fill_weights(s, rails, x0, le, nn, head, W, dW, dofs, elem):
     w3 = np.zeros((3, 10))
     dw = np.zeros((3, 10))
     for i in range(s.shape[0]):
@@ -383,6 +419,8 @@ def _fill_weights(s, rails, x0, le, nn, head, W, dofs, elem):
         for c in range(10):
             W[i, 0, c] = w3[0, c] - head * w3[2, c]
             W[i, 1, c] = w3[1, c]
+            dW[i, 0, c] = dw[0, c] - head * dw[2, c]
+            dW[i, 1, c] = dw[1, c]
             dofs[i, c] = 5 * (rails[i] * nn + e) + c
         elem[i] = e
 

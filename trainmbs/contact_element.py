@@ -113,8 +113,10 @@ class ContactElement:
         width = max(self.nm + 3, 10 if rail_nodes else 0)
         self.rc = np.full((n, width), -1, np.int64)
         self.rw = np.zeros((n, 3, width))
+        # rail points whose velocity is vpos·(their position) + conv (the condensed track layer), else 0
+        self.vpos = np.zeros(n)
         if self.t0 >= 0:
-            self.rc[:, self.nm:] = self.t0 + np.arange(3)
+            self.rc[:, self.nm:self.nm + 3] = self.t0 + np.arange(3)
             self.rw[:, np.arange(3), self.nm + np.arange(3)] = 1.0
         nbs = len(bodies)
         self._R, self._G = np.zeros((nbs, 3, 3)), np.zeros((nbs, 3, 3))
@@ -130,7 +132,7 @@ class ContactElement:
             visualization=eii.VObjectGenericODE2(show=False)))
 
     def _args(self):
-        return (self.dof, self.ref, self.body, self.r, self.pref, self.rc, self.rw, self.off, self.conv,
+        return (self.dof, self.ref, self.body, self.r, self.pref, self.rc, self.rw, self.vpos, self.off, self.conv,
                 self.vnom, self.k, self.c, self.hertz,
                 self.prof, self.P_coef, self.P_state, self.P_shared, self.P_yk, self.P_sigma, self.P_scal)
 

@@ -25,13 +25,17 @@ from .element_kernel import apply_force, body_states, point_jacobian, point_stat
 
 
 @nb.njit(cache=True)
-def _rail_state(i, q, qt, pref, rc, rw, p, v):
+def _rail_state(i, q, qt, pref, rc, rw, vpos, p, v):
     """Position p and velocity v of contact i's rail point: its reference ``pref[i]`` plus
     Σ_c rw[i, :, c]·q[rc[i, c]] over its rail columns (``rc`` −1: unused; on the deck the mode shapes
-    interpolated at the point and the frame's translation, off it the approach track's translation)."""
+    interpolated at the point and the frame's translation, off it the approach track's translation).
+    The velocity is Σ_c rw·q̇, or with ``vpos[i]`` ≠ 0 vpos[i]·Σ_c rw·q (a rail point whose material
+    velocity is affine in its position over the step: the condensed track layer; the constant part is
+    in ``conv``)."""
     for k in range(3):
         p[k] = pref[i, k]
         v[k] = 0.0
+    a = vpos[i]
     for c in range(rc.shape[1]):
         j = rc[i, c]
         if j < 0:
@@ -39,7 +43,7 @@ def _rail_state(i, q, qt, pref, rc, rw, p, v):
         for k in range(3):
             wk = rw[i, k, c]
             p[k] += wk * q[j]
-            v[k] += wk * qt[j]
+            v[k] += wk * (a * q[j] if a != 0.0 else qt[j])
 
 
 @nb.njit(cache=True)
@@ -66,11 +70,11 @@ def _work():
 
 
 @nb.njit(cache=True)
-def _relative(i, q, qt, body, r, pref, rc, rw, off, vnom, R, X, V, W, pw, vw, rr, pr, vr, zero, d, dv, disp, vel):
+def _relative(i, q, qt, body, r, pref, rc, rw, vpos, off, vnom, R, X, V, W, pw, vw, rr, pr, vr, zero, d, dv, disp, vel):
     """Contact i's connector displacement d and relative velocity dv (also into disp[i], vel[i]);
     rr the wheel point's rotated arm."""
     point_state(body[i], r[i], R, X, V, W, zero, zero, pw, vw, rr)
-    _rail_state(i, q, qt, pref, rc, rw, pr, vr)
+    _rail_state(i, q, qt, pref, rc, rw, vpos, pr, vr)
     for j in range(3):
         d[j] = pw[j] - pr[j] - off[i, j]
         dv[j] = vw[j] + vnom[i, j] - vr[j]
@@ -79,7 +83,7 @@ def _relative(i, q, qt, body, r, pref, rc, rw, off, vnom, R, X, V, W, pw, vw, rr
 
 
 @nb.njit(cache=True)
-def contact_forces(q, qt, dof, ref, body, r, pref, rc, rw, off, conv, vnom, k, c, hertz,
+def contact_forces(q, qt, dof, ref, body, r, pref, rc, rw, vpos, off, conv, vnom, k, c, hertz,
                    prof, P_coef, P_state, P_shared, P_yk, P_sigma, P_scal, R, G, X, V, W, f, force, disp, vel,
                    JD, JV):
     """Generalised forces (added to f) of all contacts; each contact's connector force,
@@ -90,7 +94,7 @@ def contact_forces(q, qt, dof, ref, body, r, pref, rc, rw, off, conv, vnom, k, c
     pw, vw, rr, pr, vr, zero, d, dv, F = _work()
     for i in range(body.shape[0]):
         b = body[i]
-        _relative(i, q, qt, body, r, pref, rc, rw, off, vnom, R, X, V, W, pw, vw, rr, pr, vr, zero, d, dv, disp, vel)
+        _relative(i, q, qt, body, r, pref, rc, rw, vpos, off, vnom, R, X, V, W, pw, vw, rr, pr, vr, zero, d, dv, disp, vel)
         if prof[i]:
             profile_law(i, disp, vel, P_coef, P_state, P_shared, conv, P_yk[i], P_scal[0], P_sigma[i], P_scal[1],
                         P_scal[2], P_scal[3], force, JD, JV, False)
@@ -109,7 +113,7 @@ def contact_forces(q, qt, dof, ref, body, r, pref, rc, rw, off, conv, vnom, k, c
 
 
 @nb.njit(cache=True)
-def contact_jacobian(q, qt, dof, ref, body, r, pref, rc, rw, off, conv, vnom, k, c, hertz,
+def contact_jacobian(q, qt, dof, ref, body, r, pref, rc, rw, vpos, off, conv, vnom, k, c, hertz,
                      prof, P_coef, P_state, P_shared, P_yk, P_sigma, P_scal, fac, fac_t, R, G, X, V, W,
                      force, disp, vel, JD, JV, rows, cols, vals, n):
     """Jacobian triplets (from n; returns the new count) of the contacts' part of the residual
@@ -120,20 +124,28 @@ def contact_jacobian(q, qt, dof, ref, body, r, pref, rc, rw, off, conv, vnom, k,
     nr = rc.shape[1]
     cw = np.zeros(6, np.int64)
     K = np.zeros((3, 3))
+    Kr = np.zeros((3, 3))
     for i in range(body.shape[0]):
         b = body[i]
-        _relative(i, q, qt, body, r, pref, rc, rw, off, vnom, R, X, V, W, pw, vw, rr, pr, vr, zero, d, dv, disp, vel)
+        _relative(i, q, qt, body, r, pref, rc, rw, vpos, off, vnom, R, X, V, W, pw, vw, rr, pr, vr, zero, d, dv, disp, vel)
         K[:, :] = 0.0
+        Kr[:, :] = 0.0
+        # the rail columns' velocity factor: q̇ (fac_t), or vpos·q (fac·vpos) for position-based rail velocities
+        fr = fac * vpos[i] if vpos[i] != 0.0 else fac_t
         if prof[i]:
             profile_law(i, disp, vel, P_coef, P_state, P_shared, conv, P_yk[i], P_scal[0], P_sigma[i], P_scal[1],
                         P_scal[2], P_scal[3], force, JD, JV, True)
             for a in range(3):
                 for b2 in range(3):
                     K[a, b2] = fac * JD[i, a, b2] + fac_t * JV[i, a, b2]
+                    Kr[a, b2] = fac * JD[i, a, b2] + fr * JV[i, a, b2]
         else:
             kz = _law(i, d, dv, k, c, conv, hertz, F)
+            cz = c[i, 2] if (kz != 0.0 or not hertz[i]) else 0.0
             K[1, 1] = fac * k[i, 1] + fac_t * c[i, 1]
-            K[2, 2] = fac * kz + (fac_t * c[i, 2] if (kz != 0.0 or not hertz[i]) else 0.0)
+            K[2, 2] = fac * kz + fac_t * cz
+            Kr[1, 1] = fac * k[i, 1] + fr * c[i, 1]
+            Kr[2, 2] = fac * kz + fr * cz
         point_jacobian(b, rr, G, Bw)
         for j in range(6):
             cw[j] = dof[b, j]
@@ -161,7 +173,7 @@ def contact_jacobian(q, qt, dof, ref, body, r, pref, rc, rw, off, conv, vnom, k,
                                 continue
                             for ll in range(3):
                                 bb = Bw[ll, y] if side_b == 0 else Br[ll, y]
-                                v += ba * K[kk, ll] * bb
+                                v += ba * (K[kk, ll] if side_b == 0 else Kr[kk, ll]) * bb
                         if v != 0.0:
                             rows[n] = ri
                             cols[n] = cj

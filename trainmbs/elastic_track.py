@@ -374,9 +374,17 @@ class ElasticSupport(RigidSupport, Feature):
                            ballast=np.concatenate(bal))
 
     def finish(self) -> None:
-        """Record the final state (after the solve)."""
-        if self._maps:
+        """Record the final state (after the solve; nothing inside a step, e.g. a flush's histories from
+        the step hook: the step's end state does not exist yet)."""
+        if self._maps and not self.inside_step():
             self._store(float(self.mbs.systemData.GetTime()))
+
+    def inside_step(self) -> bool:
+        """Whether the system's current coordinates are still those of the step start (called from a
+        step hook, before the step is solved)."""
+        sd = self.mbs.systemData
+        return np.array_equal(np.asarray(sd.GetODE2Coordinates()),
+                              np.asarray(sd.GetODE2Coordinates(configuration=exu.ConfigurationType.StartOfStep)))
 
 
 def _rows_at(springs, sleeper_x: np.ndarray, pts: list[float], direction: int) -> np.ndarray:
