@@ -148,9 +148,9 @@ def test_the_condensed_layer_equals_the_coupled_body():
     condensed onto the wheels and the deck each step (trainmbs.condensed_track: the layer integrated by
     its own generalized-α, Green's function between the rail points, one factorization) and as one
     Exudyn body with them (trainmbs.elastic_track: Exudyn's integration of the whole system): wheel
-    loads within 0.5 % of their peak (measured 0.24 % in the first steps from the start at rest, 0.04 %
-    after 20 ms; the rail points' own 1 kg and the convective rate's discretisation differ), the deck's
-    modal coordinates within 0.1 % (measured 1e-5), and the layer's rail displacement histories alike."""
+    loads within 0.1 % of their peak (measured 0.025 %: the rail points' own 1 kg and the Newton
+    tolerance differ), the deck's modal coordinates within 0.1 % (measured 2.5e-5), and the layer's rail
+    displacement histories within 0.5 %."""
     p = load_track_layer("ballasted_UIC60", elements_per_bay=1)
     car = load_vehicle("ICE3-TRAILER")
     v = 50.0
@@ -167,7 +167,7 @@ def test_the_condensed_layer_equals_the_coupled_body():
     a, b = out["condensed"], out["coupled"]
     n = min(len(a.t), len(b.t))
     scale = np.max(np.abs(b.Q))
-    assert np.max(np.abs(a.Q[:n] - b.Q[:n])) < 5e-3 * scale, np.max(np.abs(a.Q[:n] - b.Q[:n])) / scale
+    assert np.max(np.abs(a.Q[:n] - b.Q[:n])) < 1e-3 * scale, np.max(np.abs(a.Q[:n] - b.Q[:n])) / scale
     assert np.max(np.abs(a.q[:n] - b.q[:n])) < 1e-3 * np.max(np.abs(b.q)), np.max(np.abs(a.q[:n] - b.q[:n]))
     ua, ub = a.outputs["rail_displacement"].values[:n], b.outputs["rail_displacement"].values[:n]
     assert np.nanmax(np.abs(ua - ub)) < 5e-3 * np.nanmax(np.abs(ub)), np.nanmax(np.abs(ua - ub)) / np.nanmax(np.abs(ub))
