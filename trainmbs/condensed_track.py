@@ -16,7 +16,12 @@ middle), so C costs nothing per step; the couplings to the deck (H Gᵀ k B …)
 size. Static solutions use H = K⁻¹ the same way.
 
 The rail points are a node of two coordinates (lateral, vertical) per contact with a negligible mass
-(``RAIL_POINT_MASS``, like the Maxwell nodes of the car builder: it keeps them ODE2).
+(``RAIL_POINT_MASS``, like the Maxwell nodes of the car builder: it keeps them ODE2). The contact laws
+see the rail's material velocity over the step, W ẋ = ρ r + W(v̂ − ρ x̂) with ρ = c_v/c_q (affine in
+the rail point: ``vpos`` of the contact element), plus the convective rate ṡ·W′x of the rail's slope —
+as the coupled body's contacts do; the rail points' own Newmark rate would oscillate (a quasi-static
+coordinate) and put noise into the contact damping. Validated against the coupled body
+(tests/test_elastic_track.py): wheel loads within 0.025 %, in an earthquake 0.045 %.
 """
 from __future__ import annotations
 
