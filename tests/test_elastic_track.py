@@ -143,15 +143,16 @@ def test_a_stiff_layer_converges_to_the_rigidly_attached_rails():
 
 
 @pytest.mark.slow
-def test_the_condensed_layer_equals_the_coupled_body():
+@pytest.mark.parametrize("name", ["ballasted_UIC60", "slab_UIC60"])
+def test_the_condensed_layer_equals_the_coupled_body(name):
     """The same run — an ICE3 trailer at 180 km/h over a 20 m span on the library layer — with the layer
     condensed onto the wheels and the deck each step (trainmbs.condensed_track: the layer integrated by
     its own generalized-α, Green's function between the rail points, one factorization) and as one
     Exudyn body with them (trainmbs.elastic_track: Exudyn's integration of the whole system): wheel
     loads within 0.1 % of their peak (measured 0.025 %: the rail points' own 1 kg and the Newton
     tolerance differ), the deck's modal coordinates within 0.1 % (measured 2.5e-5), and the layer's rail
-    displacement histories within 0.5 %."""
-    p = load_track_layer("ballasted_UIC60", elements_per_bay=1)
+    displacement histories within 0.5 %. Ballasted and slab track (pads on the deck; measured 0.018 %)."""
+    p = load_track_layer(name, elements_per_bay=1)
     car = load_vehicle("ICE3-TRAILER")
     v = 50.0
     out = {}
@@ -171,6 +172,7 @@ def test_the_condensed_layer_equals_the_coupled_body():
     assert np.max(np.abs(a.q[:n] - b.q[:n])) < 1e-3 * np.max(np.abs(b.q)), np.max(np.abs(a.q[:n] - b.q[:n]))
     ua, ub = a.outputs["rail_displacement"].values[:n], b.outputs["rail_displacement"].values[:n]
     assert np.nanmax(np.abs(ua - ub)) < 5e-3 * np.nanmax(np.abs(ub)), np.nanmax(np.abs(ua - ub)) / np.nanmax(np.abs(ub))
+    assert ("ballast_force" in a.outputs) == (name != "slab_UIC60")
 
 
 def test_track_section_checks_its_input(tmp_path):

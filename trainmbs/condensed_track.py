@@ -33,11 +33,10 @@ import numba as nb
 import numpy as np
 import scipy.sparse as sp
 from scipy.linalg import cho_solve_banded, cholesky_banded
-from scipy.sparse.linalg import splu
 
-from bridges.track_layer import rail_weights
+from bridges.track_layer import build_track_layer, rail_weights
 
-from .elastic_track import ElasticSupport, LayerBody
+from .elastic_track import ElasticSupport, LayerBody, self_weight
 
 #: mass of each rail-point coordinate [kg] (negligible against the wheel loads: 1 kg × 20 m/s² = 20 N)
 RAIL_POINT_MASS = 1.0
@@ -123,17 +122,11 @@ class CondensedSupport(ElasticSupport):
     # --- building -------------------------------------------------------------------------------
     def _add_layer(self, track: int, x0: float, x1: float) -> LayerBody:
         """The layer segment and its coupling to the base, without an Exudyn body of its own."""
-        from bridges.track_layer import build_track_layer
         layer = build_track_layer(self.params, x0, x1)
         B, base_nodes = self._coupling(track, layer)
         lb = LayerBody(track, layer, -1, None, -1, B, base_nodes)
         att = layer.base_attachments
-        up = np.zeros(layer.n_dofs)
-        up[layer.dof_table[:, 3] == 1] = 1.0
-        from .vehicle_kinds import GRAVITY
-        lb.f_gravity = -GRAVITY * (layer.M @ up)                                    # type: ignore[attr-defined]
-        q_sw = splu(layer.K.tocsc()).solve(lb.f_gravity)
-        lb.f_sw = -(B.T @ (att.k * (att.G @ q_sw)))                                 # type: ignore[attr-defined]
+        lb.f_gravity, lb.f_sw = self_weight(layer, B)                               # type: ignore[attr-defined]
         lb.Bt = B.T.tocsr()                                                          # type: ignore[attr-defined]
         lb.order = bay_order(layer)                                                  # type: ignore[attr-defined]
         lb.BkB = (B.T @ sp.diags(att.k) @ B).toarray()                               # type: ignore[attr-defined]

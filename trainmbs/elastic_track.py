@@ -68,6 +68,20 @@ class LayerBody:
         return 10 * self.layer.n_nodes
 
 
+def self_weight(layer: TrackLayer, B: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray]:
+    """The layer's weight as loads [N]: on the layer, the consistent load of gravity on its rails and
+    sleepers; on its base (``B``'s coordinates), the opposite of what the ballast hands the base under
+    that weight. The weight is part of the deck's dead load (its superimposed mass), which the modal
+    coordinates are measured from, as with rigid rails: so it leaves the deck at rest and the layer alone
+    settles on its supports."""
+    up = np.zeros(layer.n_dofs)
+    up[layer.dof_table[:, 3] == 1] = 1.0                # w of rails and sleepers
+    f = -GRAVITY * (layer.M @ up)
+    att = layer.base_attachments
+    q_sw = spsolve(layer.K.tocsc(), f)
+    return f, -(B.T @ (att.k * (att.G @ q_sw)))
+
+
 @dataclass(frozen=True)
 class LayerRun:
     """The track layer of a run: parameters, the run's end time [s] (the segment covers every wheel
@@ -193,17 +207,7 @@ class ElasticSupport(RigidSupport, Feature):
         D = sp.bmat([[layer.D, -cG.T @ B], [-B.T @ cG, B.T @ sp.diags(att.c) @ B]]).tocsr()
         M = sp.bmat([[layer.M, None], [None, sp.csr_matrix((B.shape[1], B.shape[1]))]]).tocsr()
         size = K.shape[0]
-        # self-weight: the consistent load of a unit downward translation of rails and sleepers
-        up = np.zeros(n)
-        up[(layer.dof_table[:, 3] == 1)] = 1.0           # w of rails and sleepers
-        f = np.zeros(size)
-        f[:n] = -GRAVITY * (layer.M @ up)
-        # the layer's weight is part of the deck's dead load (in its superimposed mass), which the modal
-        # coordinates are measured from, as with rigid rails: the base receives, as a constant load, the
-        # opposite of what the ballast hands it under that weight, so the weight leaves the deck at rest
-        # (the layer alone settles on its supports)
-        q_sw = spsolve(layer.K.tocsc(), f[:n])
-        f[n:] = -(B.T @ (att.k * (att.G @ q_sw)))
+        f = np.concatenate(self_weight(layer, B))
         rail = mbs.AddNode(eii.NodeGenericODE2(name=f"track{track}.rails", numberOfODE2Coordinates=nr,
                                                referenceCoordinates=[0.0] * nr, initialCoordinates=[0.0] * nr,
                                                initialCoordinates_t=[0.0] * nr))

@@ -1,7 +1,8 @@
 """Track-layer histories of runs with flexible rails (``trainmbs.elastic_track``), at the history
 points of the layer (``[track] points``; default each bridge midspan and span joint): rail vertical
 displacement and acceleration per rail, sleeper vertical acceleration, rail-pad and ballast vertical
-forces per rail seat (compression negative: forces are k·δ + c·δ̇ with δ the spring's extension)."""
+forces per rail seat (compression negative: forces are k·δ + c·δ̇ with δ the spring's extension). A slab
+has no sleepers (their acceleration is zero) and no ballast (no ballast output)."""
 from __future__ import annotations
 
 from typing import Any, ClassVar
@@ -30,7 +31,10 @@ class LayerOutput(Output):
             return
         support.finish()
         pts = support.output_points()
-        v = support.record.rows(raw.t, self.key).reshape(len(raw.t), len(pts), self.per_point)[:, :, list(self.take)]
+        rows = support.record.rows(raw.t, self.key)
+        if rows.ndim < 2 or rows.shape[1] == 0:           # e.g. no ballast on a slab
+            return
+        v = rows.reshape(len(raw.t), len(pts), self.per_point)[:, :, list(self.take)]
         labels = [f"track{support.layers[j].track}@{x:g}m" for j, x in pts]
         dims: tuple[str, ...] = ("time", "track_point")
         coords: dict[str, list] = {"track_point": labels}
