@@ -296,3 +296,12 @@ def test_the_condensed_layer_equals_the_coupled_body_in_an_earthquake(tmp_path):
         assert np.nanmax(np.abs(A - B)) < tol * np.nanmax(np.abs(B)), (v, np.nanmax(np.abs(A - B)) / np.nanmax(np.abs(B)))
     assert sa["wheel_unloading_max"]["dQ_over_Q"] == pytest.approx(sb["wheel_unloading_max"]["dQ_over_Q"], rel=5e-3)
     assert sa["deck"]["peak_acceleration_m_s2"] == pytest.approx(sb["deck"]["peak_acceleration_m_s2"], rel=5e-3)
+
+
+def test_history_points_outside_the_layer_name_their_field():
+    """[track] points beyond the run's layer segment (where no wheel runs) are refused before the model
+    is solved, naming track.points[i] and the segment."""
+    p = load_track_layer("ballasted_UIC60", elements_per_bay=1)
+    train = Train("t", (load_vehicle("ICE3-TRAILER"),), 0, 1, 0.0, SpeedProfile(speed=0.0))
+    with pytest.raises(DefinitionError, match=r"track\.points\[1\].*500 m is outside.*within \["):
+        build_model([train], None, layer=LayerRun(p, 0.1, points=(0.0, 500.0)))

@@ -34,8 +34,9 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.linalg import cho_solve_banded, cholesky_banded
 
-from bridges.track_layer import build_track_layer, rail_weights
+from bridges.track_layer import build_track_layer
 
+from .contact_kernel import rail_point_weights
 from .elastic_track import ElasticSupport, LayerBody, self_weight
 
 #: mass of each rail-point coordinate [kg] (negligible against the wheel loads: 1 kg × 20 m/s² = 20 N)
@@ -87,6 +88,19 @@ def alpha_constants(rho: float) -> tuple[float, float, float, float]:
 
 
 @dataclass
+class CondensedLayer(LayerBody):
+    """A :class:`LayerBody` without an Exudyn body of its own: its self-weight loads on the layer and on
+    the base [N], Bᵀ (CSR), the banded solver's dof order and the base blocks Bᵀ k B, Bᵀ c B."""
+
+    f_gravity: np.ndarray | None = None
+    f_sw: np.ndarray | None = None
+    Bt: sp.csr_matrix | None = None
+    order: np.ndarray | None = None
+    BkB: np.ndarray | None = None
+    BcB: np.ndarray | None = None
+
+
+@dataclass
 class _StepData:
     """One layer's precomputation for one step size h [s] (h = 0: the static solution): the
     factorization, the step compliance constants c_q, c_v, the Green's table and the deck couplings."""
@@ -124,14 +138,11 @@ class CondensedSupport(ElasticSupport):
         """The layer segment and its coupling to the base, without an Exudyn body of its own."""
         layer = build_track_layer(self.params, x0, x1)
         B, base_nodes = self._coupling(track, layer)
-        lb = LayerBody(track, layer, -1, None, -1, B, base_nodes)
         att = layer.base_attachments
-        lb.f_gravity, lb.f_sw = self_weight(layer, B)                               # type: ignore[attr-defined]
-        lb.Bt = B.T.tocsr()                                                          # type: ignore[attr-defined]
-        lb.order = bay_order(layer)                                                  # type: ignore[attr-defined]
-        lb.BkB = (B.T @ sp.diags(att.k) @ B).toarray()                               # type: ignore[attr-defined]
-        lb.BcB = (B.T @ sp.diags(att.c) @ B).toarray()                               # type: ignore[attr-defined]
-        return lb
+        f_gravity, f_sw = self_weight(layer, B)
+        return CondensedLayer(track, layer, -1, None, -1, B, base_nodes, f_gravity=f_gravity, f_sw=f_sw,
+                              Bt=B.T.tocsr(), order=bay_order(layer), BkB=(B.T @ sp.diags(att.k) @ B).toarray(),
+                              BcB=(B.T @ sp.diags(att.c) @ B).toarray())
 
     def rail_nodes(self, n_contacts: int = 0) -> list[tuple[int, int]]:
         """The rail-point node: two coordinates (lateral, vertical) per contact."""
@@ -274,13 +285,10 @@ class CondensedSupport(ElasticSupport):
         q, qt = self.system.q(), self.system.qt()
         am, af, beta, gamma = self._alpha
         new = []
-        for i, (lb, last) in enumerate(zip(self.layers, self._last)):
-            z, zt = q[self._base_index], qt[self._base_index]
+        z, zt = q[self._base_index], qt[self._base_index]
+        for i, last in enumerate(self._last):
             d = last["data"]
-            F = self._rail_forces(last, q, z, zt)
-            f = np.zeros(lb.layer.n_dofs)
-            np.add.at(f, last["dofs"].ravel(), np.einsum("ikc,ik->ic", last["W"], F).ravel())
-            x = last["x_free"] + d.cq * d.lu.solve(f) + d.U @ z + d.Uc @ zt
+            x = self._response(i, q, z, zt)
             if self._state is None:           # from the static solution: at rest
                 zero = np.zeros_like(x)
                 new.append({"x": x, "v": zero, "xdd": zero.copy(), "a": zero.copy()})
@@ -292,6 +300,16 @@ class CondensedSupport(ElasticSupport):
             new.append({"x": x, "v": v, "xdd": xdd, "a": a})
         self._state = new
         self._t_state = t0
+
+    def _response(self, i: int, q: np.ndarray, z: np.ndarray, zt: np.ndarray) -> np.ndarray:
+        """Layer i's coordinates at the end of the step last set up, for the rail points in q and the base
+        coordinates z, ż: x_free + H(Wᵀ F) + U z + U_c ż."""
+        last = self._last[i]
+        d = last["data"]
+        F = self._rail_forces(last, q, z, zt)
+        f = np.zeros(self.layers[i].layer.n_dofs)
+        np.add.at(f, last["dofs"].ravel(), np.einsum("ikc,ik->ic", last["W"], F).ravel())
+        return last["x_free"] + d.cq * d.lu.solve(f) + d.U @ z + d.Uc @ zt
 
     def _rail_forces(self, last: dict, q: np.ndarray, z: np.ndarray, zt: np.ndarray) -> np.ndarray:
         """The forces (lateral, vertical) [N] the condensed element applied to the rail under each
@@ -369,8 +387,7 @@ class CondensedSupport(ElasticSupport):
 
     def assembled(self) -> None:
         """After Assemble: the base coordinates' indices; the static condensation at the start."""
-        RigidSupportAssembled = super(ElasticSupport, self)
-        RigidSupportAssembled.assembled()
+        super(ElasticSupport, self).assembled()         # the rigid support's (the modal index), not the coupled body's
         mbs = self.mbs
         nodes = [] if self.object is None else mbs.GetObject(self.object)["nodeNumbers"][1 if self.n_contacts else 0:]
         self._base_index = np.concatenate([mbs.GetNodeODE2Index(nd) + np.arange(len(mbs.GetNode(nd)["referenceCoordinates"]))
@@ -393,14 +410,9 @@ class CondensedSupport(ElasticSupport):
         under the contact forces now."""
         if self._state is not None:
             return self._state[i]["x"]
-        last = self._last[i]
-        d = last["data"]
         q = self.system.q()
         z = q[self._base_index]
-        F = self._rail_forces(last, q, z, np.zeros_like(z))
-        f = np.zeros(self.layers[i].layer.n_dofs)
-        np.add.at(f, last["dofs"].ravel(), np.einsum("ikc,ik->ic", last["W"], F).ravel())
-        return last["x_free"] + d.cq * d.lu.solve(f) + d.U @ z
+        return self._response(i, q, z, np.zeros_like(z))
 
     # --- states for histories and drawing --------------------------------------------------------
     def _layer_vectors(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
@@ -415,18 +427,6 @@ class CondensedSupport(ElasticSupport):
 
     def _history_size(self, i: int) -> int:
         return self.layers[i].layer.n_dofs + self.nb
-
-    def vertical_displacements(self, q: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-        """Per layer: rails' (2 × n_nodes) and sleepers' vertical displacements [m] at the last step start."""
-        out = []
-        for i, lb in enumerate(self.layers):
-            L = lb.layer
-            x = self._state[i]["x"] if self._state is not None else np.zeros(L.n_dofs)
-            nodes = np.arange(L.n_nodes)
-            rails = np.stack([x[L.rail_dof(r, nodes, 1)] for r in (0, 1)])
-            sleepers = x[L.sleeper_dof(np.arange(len(L.sleeper_x)), 1)] if L.params.kind == "ballasted" else np.zeros(0)
-            out.append((rails, sleepers))
-        return out
 
 
 def _weights(s: np.ndarray, rails: np.ndarray, x0: float, le: float, nn: int, head: float):
@@ -443,18 +443,10 @@ def _weights(s: np.ndarray, rails: np.ndarray, x0: float, le: float, nn: int, he
 
 @nb.njit(cache=True)
 def _fill_weights(s, rails, x0, le, nn, head, W, dW, dofs, elem):
-    w3 = np.zeros((3, 10))
-    dw = np.zeros((3, 10))
+    W3, dW3 = np.zeros((3, 10)), np.zeros((3, 10))
     for i in range(s.shape[0]):
-        xl = (s[i] - x0) / le
-        e = min(max(int(np.floor(xl)), 0), nn - 2)
-        xi = min(max(xl - e, 0.0), 1.0)
-        rail_weights(xi, le, w3, dw)
+        e = rail_point_weights(s[i], x0, le, nn, head, W3, dW3, W[i], dW[i])
         for c in range(10):
-            W[i, 0, c] = w3[0, c] - head * w3[2, c]
-            W[i, 1, c] = w3[1, c]
-            dW[i, 0, c] = dw[0, c] - head * dw[2, c]
-            dW[i, 1, c] = dw[1, c]
             dofs[i, c] = 5 * (rails[i] * nn + e) + c
         elem[i] = e
 

@@ -264,24 +264,38 @@ def place_contacts(s, sdot, line, seg, x0, x1, first, deck, anchor, rest, radius
 
 
 @nb.njit(cache=True)
+def rail_point_weights(s, x0, le, nn, head, W3, dW3, Wr, dWr):
+    """The rail element under a contact at s [m] on a rail of ``nn`` nodes from x0 [m], elements le [m]:
+    returns its index and fills Wr (2 × 10) with the weights of (lateral at the rail top v − h·θx, for the
+    ``head`` height h [m]; vertical w) on the element's ten coordinates, dWr with their x-derivatives
+    [1/m] (W3, dW3: 3 × 10 work arrays of ``bridges.track_layer.rail_weights``)."""
+    xl = (s - x0) / le
+    e = min(max(int(np.floor(xl)), 0), nn - 2)
+    xi = min(max(xl - e, 0.0), 1.0)
+    rail_weights(xi, le, W3, dW3)
+    for c in range(10):
+        Wr[0, c] = W3[0, c] - head * W3[2, c]
+        Wr[1, c] = W3[1, c]
+        dWr[0, c] = dW3[0, c] - head * dW3[2, c]
+        dWr[1, c] = dW3[1, c]
+    return e
+
+
+@nb.njit(cache=True)
 def place_on_layers(s, sdot, layer, rail, x0, le, nn, r0, qoff, head, qr, dr, dry, rc, rw, conv):
     """The rail points of contacts on a track layer (``layer[i]`` ≥ 0; ``trainmbs.elastic_track``) at
     positions s [m]: the ten coordinates of rail ``rail[i]``'s element under the wheel (from the
-    element's offset ``r0`` of its layer in the contact element) with the Hermite weights of (lateral at
-    the rail top v − h·θx, vertical w), replacing the deck's or the approach's columns; the convective
-    rates ṡ·(∂u/∂s + r′) with the rail's slope from its coordinates ``qr`` at the step start (layer L's
-    from ``qoff[L]``). Layer L: start x0 [m], element length le [m], nn nodes per rail, head height [m]."""
-    W = np.zeros((3, 10))
-    dW = np.zeros((3, 10))
+    element's offset ``r0`` of its layer in the contact element) with the weights of
+    :func:`rail_point_weights`, replacing the deck's or the approach's columns; the convective rates
+    ṡ·(∂u/∂s + r′) with the rail's slope from its coordinates ``qr`` at the step start (layer L's from
+    ``qoff[L]``). Layer L: start x0 [m], element length le [m], nn nodes per rail, head height [m]."""
+    W3, dW3 = np.zeros((3, 10)), np.zeros((3, 10))
+    Wr, dWr = np.zeros((2, 10)), np.zeros((2, 10))
     for i in range(s.shape[0]):
         L = layer[i]
         if L < 0:
             continue
-        h = le[L]
-        xl = (s[i] - x0[L]) / h
-        e = min(max(int(np.floor(xl)), 0), nn[L] - 2)
-        xi = min(max(xl - e, 0.0), 1.0)
-        rail_weights(xi, h, W, dW)
+        e = rail_point_weights(s[i], x0[L], le[L], nn[L], head[L], W3, dW3, Wr, dWr)
         j0 = 5 * (rail[i] * nn[L] + e)
         sy = 0.0
         sz = 0.0
@@ -291,11 +305,11 @@ def place_on_layers(s, sdot, layer, rail, x0, le, nn, r0, qoff, head, qr, dr, dr
                 rw[i, k, c] = 0.0
         for c in range(10):
             rc[i, c] = r0[L] + j0 + c
-            rw[i, 1, c] = W[0, c] - head[L] * W[2, c]
-            rw[i, 2, c] = W[1, c]
+            rw[i, 1, c] = Wr[0, c]
+            rw[i, 2, c] = Wr[1, c]
             qv = qr[qoff[L] + j0 + c]
-            sy += (dW[0, c] - head[L] * dW[2, c]) * qv
-            sz += dW[1, c] * qv
+            sy += dWr[0, c] * qv
+            sz += dWr[1, c] * qv
         conv[i, 0] = sdot[i] * (sy + dry[i])
         conv[i, 1] = sdot[i] * (sz + dr[i])
 

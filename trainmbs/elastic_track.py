@@ -31,6 +31,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 
+from bridges.base.errors import DefinitionError
 from bridges.ffrf import BridgeBody
 from bridges.modal_basis import ModalBasis
 from bridges.track_layer import LATERAL, VERTICAL, TrackLayer, TrackLayerParams, build_track_layer
@@ -41,6 +42,7 @@ from .feature import Feature
 from .step_record import StepRecord
 from .track import covered_range
 from .track_support import RigidSupport
+from .train_element import empty_jacobian
 from .vehicle_kinds import GRAVITY
 
 #: rigid nodes (Euler parameters) carry 7 coordinates, the translations first
@@ -124,6 +126,11 @@ class ElasticSupport(RigidSupport, Feature):
         super().__init__(mbs, bridge, basis)
         self.params = params
         self.frame_node, self.track_node = frame_node, track_node
+        for i, x in enumerate(points):
+            if not any(x0 <= x <= x1 for x0, x1 in segments.values()):
+                spans = ", ".join(f"[{x0:g}, {x1:g}]" for x0, x1 in segments.values())
+                raise DefinitionError(f"track.points[{i}]", f"{x:g} m is outside the track layer of this run",
+                                      f"within {spans} m (where the wheels run, plus track.margin)")
         self.layers = [self._add_layer(track, *seg) for track, seg in sorted(segments.items())]
         self._points = tuple(points)
         self._contact_layers: tuple | None = None
@@ -222,7 +229,7 @@ class ElasticSupport(RigidSupport, Feature):
         obj = mbs.AddObject(eii.ObjectGenericODE2(
             name=f"track{track}.layer", nodeNumbers=nodes + base_nodes, massMatrix=_container(M),
             stiffnessMatrix=_container(K), dampingMatrix=_container(D), forceVector=f.tolist(),
-            jacobianUserFunction=_no_jacobian(size), visualization=eii.VObjectGenericODE2(show=False)))
+            jacobianUserFunction=empty_jacobian(size), visualization=eii.VObjectGenericODE2(show=False)))
         return LayerBody(track, layer, rail, sleeper, obj, B, base_nodes)
 
     def rail_sag(self, wheel_load: float) -> float:
@@ -295,19 +302,15 @@ class ElasticSupport(RigidSupport, Feature):
         return self.system.q()[self._object_index[i][:self.layers[i].layer.n_dofs]]
 
     # --- drawing --------------------------------------------------------------------------------
-    def vertical_displacements(self, q: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-        """Per layer, from the system coordinates ``q``: the rails' vertical displacement at their nodes
+    def vertical_displacements(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Per layer, from :meth:`layer_coordinates`: the rails' vertical displacement at their nodes
         (2 × n_nodes) [m] and the sleepers' (n_sleepers; empty for a slab) [m] (the recording's)."""
         out = []
-        for lb, i0 in zip(self.layers, self._rail_index):
+        for i, lb in enumerate(self.layers):
             L = lb.layer
-            nodes = np.arange(L.n_nodes)
-            rails = np.stack([q[i0 + L.rail_dof(r, nodes, 1)] for r in (0, 1)])
-            if lb.sleeper_node is not None:
-                j0 = self.mbs.GetNodeODE2Index(lb.sleeper_node)
-                sleepers = q[j0 + 3 * np.arange(len(L.sleeper_x)) + 1]
-            else:
-                sleepers = np.zeros(0)
+            x = self.layer_coordinates(i)
+            rails = np.stack([x[L.rail_dof(r, np.arange(L.n_nodes), 1)] for r in (0, 1)])
+            sleepers = x[L.sleeper_dof(np.arange(len(L.sleeper_x)), 1)] if L.params.kind == "ballasted" else np.zeros(0)
             out.append((rails, sleepers))
         return out
 
@@ -326,8 +329,8 @@ class ElasticSupport(RigidSupport, Feature):
 
     def _history_maps(self) -> None:
         """Sparse maps from the object coordinates of each layer to the history quantities: rail
-        vertical displacement (both rails, nearest node), sleeper vertical (nearest sleeper, mean of its
-        two rail seats), pad and ballast vertical forces at that sleeper (both rails)."""
+        vertical displacement (both rails, nearest node), sleeper vertical (nearest sleeper's centre),
+        pad and ballast vertical forces at that sleeper (both rails)."""
         self._maps = []
         for i, lb in enumerate(self.layers):
             L = lb.layer
@@ -349,8 +352,7 @@ class ElasticSupport(RigidSupport, Feature):
             pad_sel = _rows_at(L.pads, L.sleeper_x, pts, VERTICAL)
             bal_sel = _rows_at(L.ballast, L.sleeper_x, pts, VERTICAL)
             pad = _force_map(L.pads, pad_sel, size, None)
-            att = L.base_attachments
-            bal = _force_map(L.ballast, bal_sel, size, (lb.B, att, L.n_dofs)) if len(L.ballast.k) else \
+            bal = _force_map(L.ballast, bal_sel, size, lb.B) if len(L.ballast.k) else \
                 (sp.csr_matrix((0, size)), sp.csr_matrix((0, size)))
             self._maps.append((U, pad, bal))
 
@@ -406,31 +408,17 @@ def _rows_at(springs, sleeper_x: np.ndarray, pts: list[float], direction: int) -
     return np.array(out, int)
 
 
-def _force_map(springs, sel: np.ndarray, size: int, base) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+def _force_map(springs, sel: np.ndarray, size: int, B: sp.csr_matrix | None) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     """(stiffness, damping) maps from the object coordinates to the spring forces of rows ``sel``
-    (−1: a zero row); ``base`` = (B, attachments, n_layer) subtracts the base displacement under each
-    attachment (the ballast rows are the base attachments)."""
+    (−1: a zero row); ``B`` (the base coupling) subtracts the base displacement under each attachment
+    (the ballast rows are the base attachments)."""
     n_layer = springs.G.shape[1]
     G = sp.hstack([springs.G, sp.csr_matrix((springs.G.shape[0], size - n_layer))]).tocsr()
-    if base is not None:
-        B, _, _ = base
+    if B is not None:
         G = G - sp.hstack([sp.csr_matrix((B.shape[0], n_layer)), B]).tocsr()
     pick = sp.csr_matrix((np.ones(int((sel >= 0).sum())), (np.flatnonzero(sel >= 0), sel[sel >= 0])),
                          shape=(len(sel), G.shape[0]))
     return (pick @ sp.diags(springs.k) @ G).tocsr(), (pick @ sp.diags(springs.c) @ G).tocsr()
-
-
-def _no_jacobian(size: int):
-    """A Jacobian user function with no terms of its own for an object of ``size`` coordinates:
-    Exudyn then adds fODE2·K + fODE2_t·D of its matrices (without one, it differentiates the whole
-    object numerically, ~100 ms a Jacobian at 2000 coordinates)."""
-    empty = np.zeros((0, 3))
-
-    def jacobian(mbs, t, itemNumber, q, q_t, fODE2, fODE2_t) -> exu.MatrixContainer:
-        mc = exu.MatrixContainer()
-        mc.SetWithSparseMatrixCSR(size, size, empty)
-        return mc
-    return jacobian
 
 
 def _container(A: sp.csr_matrix) -> exu.MatrixContainer:

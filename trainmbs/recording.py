@@ -124,7 +124,7 @@ class FrameReader:
         if self.cars:
             scalars["car/acc_z_m_s2"] = np.asarray(sd.GetODE2Coordinates_tt())[self.car_slots]
         from .elastic_track import ElasticSupport
-        tracks = self.model.support.vertical_displacements(q) if isinstance(self.model.support, ElasticSupport) else None
+        tracks = self.model.support.vertical_displacements() if isinstance(self.model.support, ElasticSupport) else None
         return pos, quat, deck, scalars, tracks
 
 

@@ -29,6 +29,19 @@ from .vehicle_kinds import GRAVITY
 _NO_TRIPLETS = np.zeros((0, 3))
 
 
+def empty_jacobian(size: int):
+    """A Jacobian user function with no terms of its own for an ObjectGenericODE2 of ``size``
+    coordinates with constant matrices: Exudyn then adds fODE2·K + fODE2_t·D of the object's matrices
+    (without a Jacobian function it differentiates the whole object numerically: ≈ 10 ms a Jacobian for
+    the 8-car train element, ~100 ms for a 2000-coordinate track layer)."""
+
+    def jacobian(mbs, t, itemNumber, q, q_t, fODE2, fODE2_t) -> exu.MatrixContainer:
+        mc = exu.MatrixContainer()
+        mc.SetWithSparseMatrixCSR(size, size, _NO_TRIPLETS)
+        return mc
+    return jacobian
+
+
 class TrainElement:
     """The Exudyn nodes and object of a recorded :class:`ElementLayout` in ``mbs``.
 
@@ -272,15 +285,8 @@ class TrainElement:
         # Exudyn adds an ObjectGenericODE2's K, D to the system Jacobian as matrices only when the
         # object has a Jacobian user function; without one it differentiates the whole element
         # numerically (≈ 10 ms a Jacobian for the 8-car train against ≈ 0.1 ms): an empty one
-        mbs.SetObjectParameter(self.object, "jacobianUserFunction", self._no_jacobian)
+        mbs.SetObjectParameter(self.object, "jacobianUserFunction", empty_jacobian(self.size))
         self.step()
-
-    def _no_jacobian(self, mbs, t, itemNumber, q, q_t, fODE2, fODE2_t):
-        """The linearised mode's Jacobian user function: no terms of its own (Exudyn adds
-        fODE2·K₀ + fODE2_t·D₀ of the object's matrices)."""
-        mc = exu.MatrixContainer()
-        mc.SetWithSparseMatrixCSR(self.size, self.size, _NO_TRIPLETS)
-        return mc
 
     def step(self, frame_force: np.ndarray | None = None) -> None:
         """Set the force vector from the exact forces at the current state (the step start), plus
