@@ -187,6 +187,13 @@ def test_track_section_checks_its_input(tmp_path):
         scenario_from_mapping({"track": {"layer": "ballasted_UIC60", "margin": 1.0}})
     with pytest.raises(DefinitionError, match=r"track\.library"):
         TrackSettings(layer="ballasted_UIC60", library=str(tmp_path / "none.toml")).params()
+    # a library that is no UTF-8 text, or no TOML, names track.library too (not the file's path as a field)
+    (tmp_path / "bin.toml").write_bytes(b"\x00\xff\x10binary")
+    (tmp_path / "bad.toml").write_text("[layer.x\n")
+    for name in ("bin.toml", "bad.toml"):
+        with pytest.raises(DefinitionError) as err:
+            TrackSettings(layer="x", library=name).params(tmp_path)
+        assert err.value.field == "track.library", err.value.field
     ts = TrackSettings(layer="ballasted_UIC60")
     p = ts.params()
     need = layer_mass_per_length(p)

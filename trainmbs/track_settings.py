@@ -62,6 +62,8 @@ class TrackSettings:
         try:
             p = load_track_layer(self.layer, path)
         except DefinitionError as exc:
+            if path is not None and exc.field == str(path):      # the file itself (binary, not UTF-8, bad TOML)
+                raise DefinitionError("track.library", f"{self.library}: {exc.detail}", exc.allowed) from None
             raise exc.with_prefix("track") if not exc.field.startswith("track") else exc from None
         if self.elements_per_bay:
             p = dataclasses.replace(p, elements_per_bay=int(self.elements_per_bay))
