@@ -174,7 +174,7 @@ def test_profile_contact_forces_reach_the_deck_where_the_wheels_are():
     modal_force = np.zeros((len(t), n))
     lateral_force = np.zeros((len(t), n))
     rc = model.rail_contacts
-    forces = rc.recorded(rc._rec_f, t)        # every contact's force on its rail point, recorded each step
+    forces = rc.recorded("force", t)        # every contact's force on its rail point, recorded each step
     for i, c in enumerate(model.contacts):
         line = c.contact.line
         f = forces[:, i]

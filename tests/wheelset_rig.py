@@ -99,7 +99,7 @@ class Rig:
         and displacements [m] (nt × 2 × 3; the convention of ``trainmbs.contact_kernel``)."""
         rc = self.rails
         rc.record(final=True)
-        return np.array(rc._rec_t), np.array(rc._rec_f), np.array(rc._rec_d)
+        return rc.records()
 
 
 def wheelset_rig(v: float, y0: float, hertz_G: float, wheel_table=None, friction: float = 0.3,

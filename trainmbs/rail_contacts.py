@@ -19,6 +19,7 @@ from . import contact_kernel as ck
 from .consist import Train
 from .feature import Feature, Rows
 from .histories import RawHistories
+from .step_record import StepRecord
 from .track_geometry import TrackGeometry
 from .track_support import TrackSupport
 from .vehicle_kinds import ContactPoint
@@ -82,10 +83,7 @@ class RailContacts(Feature):
         self.element = None                    # the ContactElement, set by the assembly
         self._tables = None
         self.rel = self.vrel = np.zeros((0, 3))
-        self._rec_t: list[float] = []
-        self._rec_f: list[np.ndarray] = []
-        self._rec_d: list[np.ndarray] = []
-        self._rec_cw: list[np.ndarray] = []
+        self._rec = StepRecord("force", "disp", "creep")
 
     def add(self, contact: ContactInfo) -> int:
         """Add a contact; returns its index."""
@@ -194,31 +192,23 @@ class RailContacts(Feature):
         el.evaluate()
         sd = self.mbs.systemData
         t = float(sd.GetTime() if final else sd.GetTime(exu.ConfigurationType.StartOfStep))
-        if self._rec_t and t <= self._rec_t[-1]:
-            # a step retried with a smaller size starts from the same state again
-            while self._rec_t and t <= self._rec_t[-1]:
-                self._rec_t.pop(), self._rec_f.pop(), self._rec_d.pop(), self._rec_cw.pop()
-        self._rec_t.append(t)
-        self._rec_f.append(el.force.copy())
-        self._rec_d.append(el.disp.copy())
-        self._rec_cw.append(np.column_stack((el.cw_force, el.cw_y)))
+        # (a step retried with a smaller size starts from the same state again: its record is replaced)
+        self._rec.append(t, force=el.force, disp=el.disp, creep=np.column_stack((el.cw_force, el.cw_y)))
 
-    def recorded(self, rows: list[np.ndarray], t: np.ndarray) -> np.ndarray:
-        """Recorded per-step arrays ``rows`` on the time grid t [s] (NaN where no state was
-        recorded at that time)."""
-        rt = np.array(self._rec_t)
-        shape = rows[0].shape if rows else (0,)
-        if not len(rt):
-            return np.full((len(t), *shape), np.nan)
-        k = np.clip(np.searchsorted(rt, t - 1e-9), 0, len(rt) - 1)
-        out = np.array(rows)[k]
-        out[np.abs(rt[k] - t) > 1e-7] = np.nan
-        return out
+    def recorded(self, name: str, t: np.ndarray) -> np.ndarray:
+        """The recorded ``name`` ("force", "disp": n × 3 per step; "creep") on the time grid t [s]
+        (NaN where no state was recorded at that time)."""
+        return self._rec.rows(t, name)
+
+    def records(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Every record as made: times [s], contact forces and displacements (steps × n × 3)."""
+        return np.array(self._rec.t), self._rec.rows(np.array(self._rec.t), "force"), \
+            self._rec.rows(np.array(self._rec.t), "disp")
 
     def creep_rows(self, t: np.ndarray) -> np.ndarray:
         """The creep elements' recorded force and moment (6) and lateral displacement (1) on the
         grid t [s] (nt × n_creep × 7)."""
-        return self.recorded(self._rec_cw, t)
+        return self.recorded("creep", t)
 
     def lift(self, i: int) -> float:
         """Vertical connector displacement [m] of contact i at the last evaluation."""
@@ -233,8 +223,8 @@ class RailContacts(Feature):
         raw.tracks = np.array([c.track.index for c in self.contacts], int)
         raw.rails = np.array([c.rail for c in self.contacts], int)
         self.record(final=True)
-        F = self.recorded(self._rec_f, t).reshape(len(t), n, 3)
-        D = self.recorded(self._rec_d, t).reshape(len(t), n, 3)
+        F = self.recorded("force", t).reshape(len(t), n, 3)
+        D = self.recorded("disp", t).reshape(len(t), n, 3)
         raw.Q, raw.gap, raw.Y = np.zeros((len(t), n)), np.zeros((len(t), n)), np.zeros((len(t), n))
         self.dy = D[:, :, 1].copy()
         for i, c in enumerate(self.contacts):

@@ -22,6 +22,7 @@ from scipy import sparse
 from . import element_kernel as ek
 from .car_builder import SLOTS, SPIN_HOLD, SPIN_SLOT, ElementLayout
 from .feature import Feature
+from .step_record import StepRecord
 from .system_state import SystemState
 from .vehicle_kinds import GRAVITY
 
@@ -322,10 +323,7 @@ class TrainElementStep(Feature):
         self._frame_mass = (train.frame_masses(body_train, len(self.trains))
                             if body_train is not None and any(tr.profile.kind != "constant" for tr in self.trains)
                             else None)
-        self.t: list[float] = []
-        self._stacked: dict[str, tuple[int, np.ndarray]] = {}
-        self.q: list[np.ndarray] = []
-        self.qdd: list[np.ndarray] = []
+        self._rec = StepRecord("q", "qdd")
 
     def update(self, t: float, static: bool) -> None:
         if static or self.train.K0 is None or self.train.object is None:
@@ -351,28 +349,21 @@ class TrainElementStep(Feature):
         el = self.train
         sd = el.mbs.systemData
         tt = float(sd.GetTime() if final else sd.GetTime(exu.ConfigurationType.StartOfStep))
-        while self.t and tt <= self.t[-1]:       # a retried step starts from the same state
-            self.t.pop(), self.q.pop(), self.qdd.pop()
         i0 = el.mbs.GetNodeODE2Index(el.nodes[0])
-        self.t.append(tt)
-        self.q.append(el.system.q()[i0:i0 + el.n].copy())
-        self.qdd.append(el.system.qdd()[i0:i0 + el.n].copy())
+        # (a retried step starts from the same state: its record is replaced)
+        self._rec.append(tt, q=el.system.q()[i0:i0 + el.n], qdd=el.system.qdd()[i0:i0 + el.n])
+
+    @property
+    def t(self) -> list[float]:
+        """The recorded times [s] (every step start, and the end once read)."""
+        return self._rec.t
 
     def rows(self, t: np.ndarray, which: str = "qdd") -> np.ndarray:
         """The recorded ``which`` ("q" or "qdd") on the time grid t [s] (nt × n; NaN where no
         state was recorded)."""
-        if not self.t or self.t[-1] < float(self.train.mbs.systemData.GetTime()):
+        if not self._rec.t or self._rec.t[-1] < float(self.train.mbs.systemData.GetTime()):
             self.record(final=True)
-        rt = np.array(self.t)
-        # the stacked records, made once per length (every output of a collect reads them)
-        cached = self._stacked.get(which)
-        if cached is None or cached[0] != len(self.t):
-            cached = self._stacked[which] = (len(self.t), np.array(getattr(self, which)))
-        data = cached[1]
-        k = np.clip(np.searchsorted(rt, np.asarray(t) - 1e-9), 0, len(rt) - 1)
-        out = data[k]
-        out[np.abs(rt[k] - t) > 1e-7] = np.nan
-        return out
+        return self._rec.rows(t, which)
 
     def positions(self, body: int, t: np.ndarray) -> np.ndarray:
         """``body``'s centre-of-gravity position histories [m] on the grid t [s] (nt × 3), its
